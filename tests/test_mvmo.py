@@ -113,7 +113,7 @@ def test_distinct_mean_variance_hand_case():
 def test_particle_shape_is_minus_log_variance_and_kept_when_variance_zero():
     p = Particle.start(2, MVMOSettings())
     p = p.record(np.array([0.2, 0.5]), 3.0, True)
-    assert p.s.tolist() == [0.0, 0.0]  # one member: variance 0, s stays 0
+    assert p.s == (0.0, 0.0)  # one member: variance 0, s stays 0
     p = p.record(np.array([0.4, 0.5]), 2.0, True)
     assert p.s[0] == pytest.approx(-math.log(0.01)) and p.s[1] == 0.0
     assert p.archive.best_x.tolist() == [0.4, 0.5]
@@ -136,7 +136,7 @@ def test_sequential_plus_random_selection():
     pointer, firsts = 0, []
     for _ in range(12):
         idx, pointer = select_variables(rng, pointer, 5, 3)
-        assert len(set(idx.tolist())) == 3 and idx[0] == pointer
+        assert len(set(idx)) == 3 and idx[0] == pointer
         firsts.append(int(idx[0]))
     assert firsts == [4, 3, 2, 1, 0] * 2 + [4, 3]
 
@@ -146,7 +146,8 @@ def test_mutate_changes_only_selected_and_updates_d():
     parent = np.full(4, 0.5)
     s = np.array([0.0, 10.0, 0.5, 10.0])
     d = np.ones(4)
-    child, d_new = mutate(rng, parent, np.full(4, 0.5), s, d, np.array([0, 1, 2]), 1.0, 0.25)
+    child, d_new = mutate(rng, parent, np.full(4, 0.5), s, d, [0, 1, 2], 1.0, 0.25)
+    child, d_new = np.asarray(child), np.asarray(d_new)
     assert child[3] == 0.5 and d_new[3] == 1.0  # not selected
     assert d_new[0] == 1.0  # s = 0: d unchanged, x = u
     assert 1.0 * 1.0 < d_new[1] <= 1.375  # s > d: d grows by Δd ∈ [1, 1.5]

@@ -58,6 +58,12 @@ def test_space_validation_names_the_parameter():
         SPACE.to_unit({"a": 0.0, "w": 1.0, "n": 2, "zz": 1})
     with pytest.raises(SearchSpaceError, match="'w'.*x\\[1\\]"):
         SPACE.from_unit([0.5, 1.5, 0.5])
+    for bad in ([0.5, math.nan, 0.5], np.array([0.5, 0.5, math.inf]), [0.5, 0.5, -math.inf]):
+        with pytest.raises(SearchSpaceError, match="unit coordinate x\\["):
+            SPACE.unit_point(bad)  # the samplers' fast path rejects NaN / inf too
+    with pytest.raises(SearchSpaceError, match="shape"):
+        SPACE.unit_point([[0.5, 0.5, 0.5]])
+    assert SPACE.unit_point([0.5, 1.0 + 1e-12, 0.49])[0][1] == 1.0  # round-off clipped
     with pytest.raises(SearchSpaceError, match="params\\[1\\].*unknown keys"):
         SearchSpace.from_dict({"params": [{"name": "a", "low": 0, "high": 1}, {"name": "b", "low": 0,
                                                                                 "high": 1, "scale": 2}]})

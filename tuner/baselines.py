@@ -244,7 +244,7 @@ class OptunaSampler(Sampler):
         self._log.append(["ask", first_number, k])
         return out
 
-    def _params_for(self, number: int, x: np.ndarray) -> dict[str, float | int]:
+    def _params_for(self, number: int, values: dict[str, float | int]) -> dict[str, float | int]:
         return dict(self._params_of[number])  # exactly what Optuna proposed
 
     def _tell(self, trials: list[Trial]) -> None:

@@ -73,7 +73,7 @@ class MVMOSampler(Sampler):
     def _tell(self, trials: list[Trial]) -> None:
         particle = self.particle
         for t in trials:
-            particle = particle.record(np.asarray(t.x), t.cost, t.feasible, t.ok)
+            particle = particle.record(t.x, t.cost, t.feasible, t.ok)
         self.particle = particle
 
     def _config(self) -> dict[str, Any]:

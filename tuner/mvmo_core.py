@@ -16,8 +16,9 @@ random generator is always passed in, never global.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields, replace
+from bisect import bisect_right
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -134,155 +135,178 @@ def m_schedule(ff: float, m_ini: int, m_fin: int, rand: float) -> int:
 
 
 # ------------------------------------------------------------------ archive (step 3-4)
-def distinct_mean_variance(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per column: mean and population variance of the distinct values of a (k, D) array."""
-    v = np.sort(np.asarray(values, dtype=float), axis=0)
-    keep = np.empty(v.shape)
-    keep[0] = 1.0
-    np.not_equal(v[1:], v[:-1], out=keep[1:])  # 1.0 where a value differs from the one before
-    count = keep.sum(axis=0)
-    mean = (keep * v).sum(axis=0) / count
-    var = (keep * (v - mean) ** 2).sum(axis=0) / count
-    return mean, var
+def distinct_mean_variance(values: Sequence[Sequence[float]]) -> tuple[list[float], list[float]]:
+    """Per column of a (k, D) array-like: mean and population variance of its distinct values.
+
+    Plain Python on the columns: the archive is tiny (n = 5 rows), where one numpy call costs
+    more than the whole column (measured in benchmarks/overhead.py).
+    """
+    rows = values.tolist() if isinstance(values, np.ndarray) else values
+    means: list[float] = []
+    variances: list[float] = []
+    for col in zip(*rows, strict=True):
+        distinct = sorted(set(col))
+        n = len(distinct)
+        if n == 1:
+            means.append(float(distinct[0]))
+            variances.append(0.0)
+            continue
+        mu = sum(distinct) / n
+        means.append(mu)
+        variances.append(sum([(v - mu) * (v - mu) for v in distinct]) / n)
+    return means, variances
+
+
+Key = tuple[int, float]
 
 
 @dataclass(frozen=True)
 class Archive:
-    """The n best solutions, sorted feasibility-first then by cost (SPEC §6 step 3)."""
+    """The n best solutions, sorted feasibility-first then by cost (SPEC §6 step 3).
 
-    x: np.ndarray  # (k, D), k <= capacity
-    cost: np.ndarray  # (k,)
-    feasible: np.ndarray  # (k,) bool
+    Rows are tuples of unit coordinates; ``x``, ``cost`` and ``feasible`` give numpy views.
+    """
+
+    rows: tuple[tuple[float, ...], ...]
+    keys: tuple[Key, ...]  # (0 feasible | 1 infeasible, cost), ascending
     capacity: int
+    dim: int
 
     @classmethod
     def empty(cls, capacity: int, dim: int) -> Archive:
-        return cls(np.empty((0, dim)), np.empty(0), np.empty(0, dtype=bool), int(capacity))
+        return cls((), (), int(capacity), int(dim))
 
     def __len__(self) -> int:
-        return len(self.cost)
+        return len(self.keys)
+
+    @property
+    def x(self) -> np.ndarray:
+        return np.array(self.rows, dtype=float).reshape(len(self.rows), self.dim)
+
+    @property
+    def cost(self) -> np.ndarray:
+        return np.array([k[1] for k in self.keys], dtype=float)
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return np.array([k[0] == 0 for k in self.keys], dtype=bool)
 
     @property
     def best_x(self) -> np.ndarray:
-        return self.x[0]
+        return np.array(self.rows[0], dtype=float)
 
     @property
-    def best_key(self) -> tuple[int, float]:
+    def best_key(self) -> Key:
         """Feasibility-first key of the best member ((2, inf) when empty)."""
-        if not len(self):
-            return (2, math.inf)
-        return (0 if self.feasible[0] else 1, float(self.cost[0]))
+        return self.keys[0] if self.keys else (2, math.inf)
 
-    def insert(self, x: np.ndarray, cost: float, feasible: bool) -> tuple[Archive, bool]:
+    def insert(self, x: Sequence[float], cost: float, feasible: bool) -> tuple[Archive, bool]:
         """Insert when not full or better than the worst kept; returns (archive, changed)."""
         key = (0 if feasible else 1, float(cost))
-        n = len(self.cost)
-        if n >= self.capacity and not key < (0 if self.feasible[-1] else 1, float(self.cost[-1])):
-            return self, False  # the common case late in a run: cheaper than building all keys
-        keys = list(zip(np.where(self.feasible, 0, 1).tolist(), self.cost.tolist(), strict=True))
-        pos = sum(k <= key for k in keys)  # keys are sorted; ties keep the older member first
+        keys = self.keys
+        if len(keys) >= self.capacity and not key < keys[-1]:
+            return self, False  # the common case late in a run
+        pos = bisect_right(keys, key)  # ties keep the older member first
+        row = tuple(x.tolist()) if isinstance(x, np.ndarray) else tuple(map(float, x))
         cap = self.capacity
-        xs = np.concatenate((self.x[:pos], np.reshape(x, (1, -1)), self.x[pos:]))[:cap]
-        costs = np.concatenate((self.cost[:pos], [float(cost)], self.cost[pos:]))[:cap]
-        feas = np.concatenate((self.feasible[:pos], [bool(feasible)], self.feasible[pos:]))[:cap]
-        return Archive(xs, costs, feas, self.capacity), True
+        rows = (*self.rows[:pos], row, *self.rows[pos:])[:cap]
+        return Archive(rows, (*keys[:pos], key, *keys[pos:])[:cap], cap, self.dim), True
 
     def to_dict(self) -> dict[str, Any]:
-        return {"x": self.x.tolist(), "cost": self.cost.tolist(), "feasible": self.feasible.tolist(),
-                "capacity": self.capacity}
+        return {"x": [list(r) for r in self.rows], "cost": [k[1] for k in self.keys],
+                "feasible": [k[0] == 0 for k in self.keys], "capacity": self.capacity}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], dim: int) -> Archive:
-        x = np.asarray(data["x"], dtype=float).reshape(-1, dim)
-        return cls(x, np.asarray(data["cost"], dtype=float), np.asarray(data["feasible"], dtype=bool),
-                   int(data["capacity"]))
+        rows = tuple(tuple(float(v) for v in r) for r in data["x"])
+        keys = tuple((0 if f else 1, float(c)) for c, f in zip(data["cost"], data["feasible"], strict=True))
+        return cls(rows, keys, int(data["capacity"]), int(dim))
 
 
 # ------------------------------------------------------------------ one particle
 @dataclass(frozen=True)
 class Particle:
-    """State of one MVMO search: archive, archive mean x̄, shapes s, d-factors d, pointer."""
+    """State of one MVMO search: archive, archive mean x̄, shapes s, d-factors d, pointer.
+
+    ``mean``, ``s`` and ``d`` are tuples of floats, one entry per variable.
+    """
 
     archive: Archive
-    mean: np.ndarray
-    s: np.ndarray
-    d: np.ndarray
+    mean: tuple[float, ...]
+    s: tuple[float, ...]
+    d: tuple[float, ...]
     pointer: int = 0
 
     @classmethod
     def start(cls, dim: int, settings: MVMOSettings) -> Particle:
         """Step 1: d_j = d_ini, s_j = 0, empty archive."""
-        return cls(Archive.empty(settings.archive_size, dim), np.full(dim, 0.5), np.zeros(dim),
-                   np.full(dim, float(settings.d_ini)), 0)
+        return cls(Archive.empty(settings.archive_size, dim), (0.5,) * dim, (0.0,) * dim,
+                   (float(settings.d_ini),) * dim, 0)
 
-    def record(self, x: np.ndarray, cost: float, feasible: bool, ok: bool = True) -> Particle:
+    def record(self, x: Sequence[float], cost: float, feasible: bool, ok: bool = True) -> Particle:
         """Steps 3-4: archive the result; on change refresh x̄_j, v_j and s_j = −ln(v_j) (v_j > 0)."""
         if not ok or not math.isfinite(cost):
             return self
-        archive, changed = self.archive.insert(np.asarray(x, dtype=float), cost, feasible)
+        archive, changed = self.archive.insert(x, cost, feasible)
         if not changed:
             return self
-        mean, var = distinct_mean_variance(archive.x)
-        s = self.s.copy()
-        pos = var > 0
-        s[pos] = -np.log(var[pos])
-        return replace(self, archive=archive, mean=mean, s=s)
+        mean, var = distinct_mean_variance(archive.rows)
+        s = tuple(-math.log(v) if v > 0 else sj for v, sj in zip(var, self.s, strict=True))
+        return Particle(archive, tuple(mean), s, self.d, self.pointer)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"archive": self.archive.to_dict(), "mean": self.mean.tolist(), "s": self.s.tolist(),
-                "d": self.d.tolist(), "pointer": self.pointer}
+        return {"archive": self.archive.to_dict(), "mean": list(self.mean), "s": list(self.s),
+                "d": list(self.d), "pointer": self.pointer}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Particle:
-        mean = np.asarray(data["mean"], dtype=float)
-        return cls(Archive.from_dict(data["archive"], mean.size), mean, np.asarray(data["s"], dtype=float),
-                   np.asarray(data["d"], dtype=float), int(data["pointer"]))
+        mean = tuple(float(v) for v in data["mean"])
+        return cls(Archive.from_dict(data["archive"], len(mean)), mean, tuple(float(v) for v in data["s"]),
+                   tuple(float(v) for v in data["d"]), int(data["pointer"]))
 
 
-def select_variables(rng: np.random.Generator, pointer: int, dim: int, m: int) -> tuple[np.ndarray, int]:
+def select_variables(rng: np.random.Generator, pointer: int, dim: int, m: int) -> tuple[list[int], int]:
     """Sequential-plus-random selection: the pointer steps down one variable, plus m−1 random others."""
     first = (pointer - 1) % dim
     k = min(m, dim) - 1
     if k <= 0:
-        return np.array([first]), first
-    # m−1 distinct others, uniformly: the k smallest of dim−1 random keys (one RNG call, no np.delete)
-    picks = np.argsort(rng.random(dim - 1))[:k]
-    picks = picks + (picks >= first)  # skip the pointer's variable
-    return np.concatenate(([first], picks)), first
+        return [first], first
+    # m−1 distinct others, uniformly: the k smallest of dim−1 random keys (one RNG call)
+    keys = rng.random(dim - 1).tolist()
+    picks = sorted(range(dim - 1), key=keys.__getitem__)[:k]
+    return [first, *(j + (j >= first) for j in picks)], first  # skip the pointer's variable
 
 
 def mutate(
     rng: np.random.Generator,
-    parent: np.ndarray,
-    xbar: np.ndarray,
-    s: np.ndarray,
-    d: np.ndarray,
-    idx: np.ndarray,
+    parent: Sequence[float],
+    xbar: Sequence[float],
+    s: Sequence[float],
+    d: Sequence[float],
+    idx: Sequence[int],
     fs_star: float,
     delta_d0: float,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[list[float], list[float]]:
     """Step 7 for the variables ``idx``: d-factor update, shape pair, fs*(1+rand) scaling, mapping.
 
-    Returns (child, d_new).  Variables with s_j = 0 get x_j = u (uniform).
+    Returns (child, d_new) as lists.  Variables with s_j = 0 get x_j = u (uniform).
     """
-    k = idx.size
-    r_u, r_delta, r_swap, r_scale = rng.random((4, k)).tolist()  # one RNG call for all draws
-    u = r_u
-    delta = [(1.0 + delta_d0) + 2.0 * delta_d0 * (r - 0.5) for r in r_delta]
-    swap = [r < 0.5 for r in r_swap]
-    scale = [fs_star * (1.0 + r) for r in r_scale]
-    child = np.array(parent, dtype=float, copy=True)
-    d_new = np.array(d, dtype=float, copy=True)
+    idx = list(idx)
+    r_u, r_delta, r_swap, r_scale = rng.random((4, len(idx))).tolist()  # one RNG call for all draws
+    child = [float(v) for v in parent]
+    d_new = [float(v) for v in d]
     # D is small (tens): a clear loop on Python floats beats numpy calls on tiny arrays here
-    for i, j in enumerate(idx.tolist()):
-        sj, dj = float(s[j]), float(d[j])
+    for i, j in enumerate(idx):
+        sj = float(s[j])
         if sj > 0:
-            dj = dj * delta[i] if sj > dj else dj / delta[i]
-            s1, s2 = (dj, sj) if swap[i] else (sj, dj)
-            child[j] = mapped_scalar(u[i], float(xbar[j]), s1 * scale[i], s2 * scale[i])
+            delta = (1.0 + delta_d0) + 2.0 * delta_d0 * (r_delta[i] - 0.5)
+            dj = d_new[j] * delta if sj > d_new[j] else d_new[j] / delta
+            s1, s2 = (dj, sj) if r_swap[i] < 0.5 else (sj, dj)
+            scale = fs_star * (1.0 + r_scale[i])
+            child[j] = mapped_scalar(r_u[i], float(xbar[j]), s1 * scale, s2 * scale)
             d_new[j] = dj
         else:
-            child[j] = u[i]
+            child[j] = r_u[i]
     return child, d_new
 
 
@@ -291,26 +315,26 @@ def offspring(
     particle: Particle,
     settings: MVMOSettings,
     ff: float,
-    parent: np.ndarray | None = None,
-    xbar: np.ndarray | None = None,
-) -> tuple[np.ndarray, Particle]:
+    parent: Sequence[float] | None = None,
+    xbar: Sequence[float] | None = None,
+) -> tuple[list[float] | np.ndarray, Particle]:
     """Steps 5-7: one offspring of ``particle`` at progress ff ∈ [0, 1].
 
     ``parent`` defaults to the archive best and ``xbar`` to the archive mean; MVMO-SH
     passes the crossover child for bad particles.  An empty archive gives a uniform
     random point.  Returns (child, particle with updated d and pointer).
     """
-    dim = particle.s.size
+    dim = len(particle.s)
     if parent is None and not len(particle.archive):
         return rng.random(dim), particle
-    parent = particle.archive.best_x if parent is None else parent
+    parent = particle.archive.rows[0] if parent is None else parent
     xbar = particle.mean if xbar is None else xbar
     m_ini, m_fin = settings.m_range(dim)
     m = m_schedule(ff, m_ini, m_fin, rng.random())
     idx, pointer = select_variables(rng, particle.pointer, dim, m)
     child, d = mutate(rng, parent, xbar, particle.s, particle.d, idx, fs_schedule(ff, settings),
                       settings.delta_d0)
-    return child, replace(particle, d=d, pointer=pointer)
+    return child, Particle(particle.archive, particle.mean, particle.s, tuple(d), pointer)
 
 
 def _is_int(v: Any) -> bool:

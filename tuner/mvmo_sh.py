@@ -138,14 +138,14 @@ class MVMOSHSampler(Sampler):
     def assumptions(self) -> tuple[str, ...]:
         return MVMO_SH_ASSUMPTIONS
 
-    def ranking(self) -> np.ndarray:
+    def ranking(self) -> list[int]:
         """Particle indices, best first (feasibility-first key of each archive best; ties by index)."""
         keys = [p.archive.best_key for p in self.particles]
-        return np.array(sorted(range(len(keys)), key=lambda i: (keys[i], i)))
+        return sorted(range(len(keys)), key=lambda i: (keys[i], i))
 
     @property
     def best_x(self) -> np.ndarray | None:
-        best = self.particles[int(self.ranking()[0])].archive
+        best = self.particles[self.ranking()[0]].archive
         return best.best_x.copy() if len(best) else None
 
     def _ask(self, k: int, first_number: int) -> list[np.ndarray]:
@@ -158,7 +158,7 @@ class MVMOSHSampler(Sampler):
             ff = number / self.budget
             gp = good_count(ff, n_p, self.swarm)
             independent = number < self.swarm.independent_steps * n_p
-            rank = int(np.flatnonzero(order == i)[0])
+            rank = order.index(i)
             group_ready = len(self.particles[order[gp - 1]].archive) > 0  # good group all archived
             if independent or rank < gp or not group_ready:
                 child, particles[i] = offspring(self._rng, particles[i], self.settings, ff)
@@ -176,7 +176,7 @@ class MVMOSHSampler(Sampler):
         particles = list(self.particles)
         for t in trials:
             i = t.number % self.swarm.n_particles
-            particles[i] = particles[i].record(np.asarray(t.x), t.cost, t.feasible, t.ok)
+            particles[i] = particles[i].record(t.x, t.cost, t.feasible, t.ok)
         self.particles = tuple(particles)
 
     def _config(self) -> dict[str, Any]:

@@ -179,8 +179,8 @@ class Sampler(ABC):
             xs.extend(self._ask(k - len(xs), self._issued + len(xs)))
         out = []
         for x in xs:
-            x = self.space.snap(x)
-            cand = Candidate(self._issued, self._params_for(self._issued, x), tuple(x.tolist()))
+            unit, values = self.space.unit_point(x)
+            cand = Candidate(self._issued, self._params_for(self._issued, values), unit)
             self._pending[cand.number] = cand
             self._issued += 1
             out.append(cand)
@@ -200,11 +200,7 @@ class Sampler(ABC):
             numbers.add(r.number)
         results.sort(key=lambda r: r.number)
         # the sampler's own x is authoritative for the archive (what it really proposed)
-        trials = [
-            Trial(r.number, self._pending.pop(r.number).x, r.params, float(r.cost), bool(r.feasible),
-                  r.status, r.error, r.extra)
-            for r in results
-        ]
+        trials = [_normalised(r, self._pending.pop(r.number).x) for r in results]
         self._told += len(trials)
         if trials:
             self._tell(trials)
@@ -264,9 +260,9 @@ class Sampler(ABC):
     def _tell(self, trials: list[Trial]) -> None:
         """Update from told trials, sorted by number; ``trial.x`` is the proposed unit point."""
 
-    def _params_for(self, number: int, x: np.ndarray) -> dict[str, float | int]:
-        """Parameter values of candidate ``number`` at unit point ``x`` (default: ``space.from_unit``)."""
-        return self.space.from_unit(x, checked=True)  # x comes from space.snap in ask()
+    def _params_for(self, number: int, values: dict[str, float | int]) -> dict[str, float | int]:
+        """Parameter values of candidate ``number`` (default: ``values``, the unit point mapped back)."""
+        return values
 
     def _config(self) -> dict[str, Any]:
         """Constructor keyword arguments (JSON) needed to rebuild this sampler."""
@@ -277,6 +273,13 @@ class Sampler(ABC):
 
     def _load_algorithm_state(self, state: Mapping[str, Any]) -> None:
         return None
+
+
+def _normalised(r: Trial, x: tuple[float, ...]) -> Trial:
+    """``r`` with the proposed ``x``, a float cost and a bool feasible flag (``r`` itself if already so)."""
+    if r.x is x and type(r.cost) is float and type(r.feasible) is bool:
+        return r
+    return Trial(r.number, x, r.params, float(r.cost), bool(r.feasible), r.status, r.error, r.extra)
 
 
 def _jsonable_rng_state(state: Any) -> Any:

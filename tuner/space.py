@@ -149,40 +149,58 @@ class SearchSpace:
             )
         return np.clip(x, 0.0, 1.0)
 
-    def from_unit(self, x: Any, *, checked: bool = False) -> dict[str, float | int]:
-        """Map x ∈ [0, 1]^D back to parameter values (integers rounded, python scalars).
-
-        ``checked=True`` skips the validation of ``x`` (for a vector that ``snap`` just returned).
-        """
-        if not checked:
-            x = self._check_unit(x)
-        lo, hi = self._bounds_lists
-        out: dict[str, float | int] = {}
-        for p, xi, a, b in zip(self.params, x.tolist(), lo, hi, strict=True):
-            if xi <= 0.0:
-                v = p.low
-            elif xi >= 1.0:
-                v = p.high
-            else:
-                v = a + xi * (b - a)
-                v = min(max(math.exp(v) if p.log else v, p.low), p.high)
-            out[p.name] = int(round(v)) if p.integer else v
-        return out
-
-    @cached_property
-    def _bounds_lists(self) -> tuple[list[float], list[float]]:
-        """Lower/upper unit-mapping bounds as Python lists (the per-candidate hot path)."""
-        lo, hi, _, _ = self._bounds()
-        return lo.tolist(), hi.tolist()
+    def from_unit(self, x: Any) -> dict[str, float | int]:
+        """Map x ∈ [0, 1]^D back to parameter values (integers rounded, python scalars)."""
+        return self._values(self._unit_list(x))
 
     def snap(self, x: Any) -> np.ndarray:
         """The unit vector of the point actually evaluated: integer axes snapped to their integer."""
-        x = self._check_unit(x)
-        if not self._any_integer:
-            return x
-        _, _, _, is_int = self._bounds()
-        snapped = self.to_unit(self.from_unit(x))
-        return np.where(is_int, snapped, x)
+        return np.array(self.unit_point(x)[0])
+
+    def unit_point(self, x: Any) -> tuple[tuple[float, ...], dict[str, float | int]]:
+        """(snapped unit coordinates, parameter values) of the point evaluated for unit vector ``x``.
+
+        The per-candidate hot path of every sampler: plain Python on the axes, since D is small.
+        """
+        xl = self._unit_list(x)
+        values = self._values(xl)
+        if self._any_integer:
+            for j, (name, _, _, a, width, log, integer) in enumerate(self._axes):
+                if integer:
+                    v = values[name]
+                    xl[j] = min(max(((math.log(v) if log else v) - a) / width, 0.0), 1.0)
+        return tuple(xl), values
+
+    @cached_property
+    def _axes(self) -> tuple[tuple[str, float, float, float, float, bool, bool], ...]:
+        """Per axis (name, low, high, span start a, span width, log, integer)."""
+        return tuple((p.name, p.low, p.high, p._span[0], p._span[1] - p._span[0], p.log, p.integer)
+                     for p in self.params)
+
+    def _unit_list(self, x: Any) -> list[float]:
+        """``x`` as a list of unit coordinates; round-off just outside [0, 1] is clipped."""
+        try:
+            xl = x.tolist() if isinstance(x, np.ndarray) and x.shape == (self.dim,) else [float(v) for v in x]
+        except (TypeError, ValueError):
+            xl = []
+        if len(xl) == self.dim:
+            total = sum(xl)
+            if total == total and min(xl) >= 0.0 and max(xl) <= 1.0:  # total != total: a NaN
+                return xl
+        return self._check_unit(x).tolist()
+
+    def _values(self, xl: list[float]) -> dict[str, float | int]:
+        out: dict[str, float | int] = {}
+        for (name, low, high, a, width, log, integer), xi in zip(self._axes, xl, strict=True):
+            if xi <= 0.0:
+                v = low
+            elif xi >= 1.0:
+                v = high
+            else:
+                v = a + xi * width
+                v = min(max(math.exp(v) if log else v, low), high)
+            out[name] = int(round(v)) if integer else v
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         return {"params": [p.to_dict() for p in self.params]}
