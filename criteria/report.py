@@ -8,7 +8,7 @@ penalties (Tab. 5.12) once, sharing the cue errors between them.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,6 +20,7 @@ from criteria.good_criterion import (
     good_criterion_from_errors,
     normalized_good_criterion,
 )
+from criteria.margins import criterion_margins, total_violation
 from criteria.penalties import Penalties, penalties
 from criteria.performance_indicator import PerformanceIndicator, performance_indicator
 from criteria.profile import CriteriaProfile
@@ -47,6 +48,13 @@ class CriteriaReport:
     normalized_good: NormalizedGoodCriterion
     penalties: Penalties
     profile: CriteriaProfile
+    margins: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    """Relative excess of each criterion component over its limit (:mod:`criteria.margins`)."""
+
+    @property
+    def violation(self) -> float:
+        """Σ of the relative excesses of the components entering MF (0 ⇔ MF = 15)."""
+        return total_violation(self.margins, self.profile)
 
     @property
     def MF(self) -> int:
@@ -92,6 +100,8 @@ class CriteriaReport:
             "normalized_good_criterion": {"lambda1": self.normalized_good.lambda1,
                                           "lambda2": self.normalized_good.lambda2},
             "penalties": self.penalties.as_dict(),
+            "margins": {name: dict(comp) for name, comp in self.margins.items()},
+            "violation": self.violation,
             "profile": self.profile.name,
             "assumptions": list(self.assumptions),
         }
@@ -125,6 +135,7 @@ def evaluate(motion: SimulatedMotion, profile: CriteriaProfile | None = None) ->
         normalized_good=normalized_good_criterion(good, profile.delta_O, profile.delta_S),
         penalties=penalties(q, motion.plant.limits, profile),
         profile=profile,
+        margins=criterion_margins(q, motion.plant.limits, profile),
     )
 
 

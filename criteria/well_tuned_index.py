@@ -73,13 +73,19 @@ def criterion_bits(q: CueQuantities, limits: WorkspaceLimits,
     return {"C1": c1, "C2": c2, "C3": c3, "C4": c4, "C5": c5}
 
 
-def combined_criteria(bits: Mapping[str, Mapping[str, int]], profile: CriteriaProfile) -> dict[str, int]:
-    """C̄i* = 1 when every component the profile makes part of Ci* holds (Tab. 5.8, Tab. 6.1 note 7)."""
-    excluded = set()
+def excluded_components(profile: CriteriaProfile) -> frozenset[str]:
+    """Components reported but not part of C2*/C3* under ``profile`` (pitch, surge switches)."""
+    excluded: set[str] = set()
     if not profile.pitch_in_C2:
         excluded |= {"omega_Sy", "omega_dot_Sy"}
     if not profile.surge_in_C3:
         excluded |= {"e_sh_surge"}
+    return frozenset(excluded)
+
+
+def combined_criteria(bits: Mapping[str, Mapping[str, int]], profile: CriteriaProfile) -> dict[str, int]:
+    """C̄i* = 1 when every component the profile makes part of Ci* holds (Tab. 5.8, Tab. 6.1 note 7)."""
+    excluded = excluded_components(profile)
     return {name: int(all(v for key, v in comp.items() if key not in excluded))
             for name, comp in bits.items()}
 

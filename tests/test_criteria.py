@@ -318,7 +318,7 @@ def test_scale_penalty_reconstruction_shape():
 
 EXPECTED_KEYS = {"MF", "level", "G", "bits", "k_S", "k_S1", "k_a", "e_f_sh", "e_f_sh_surge", "max_omega",
                  "max_omega_dot", "performance_indicator", "good_criterion", "normalized_good_criterion",
-                 "penalties", "profile", "assumptions", "table_row"}
+                 "penalties", "profile", "assumptions", "table_row", "margins", "violation"}
 
 
 def test_as_dict_keys_and_json():

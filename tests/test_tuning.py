@@ -122,7 +122,8 @@ def test_zyro_presets_follow_table_5_13():
     at1 = load_tuning_preset("zyro", "at1")
     assert at1.criteria == "zyro-AT1" and at1.tunes_scale and at1.scale is None
     assert at1.weights.as_dict() == {"P": 1024, "fsh": 64, "omega": 512, "omega_dot": 64, "sc": 16, "tr": 0,
-                                     "Wo": 64, "MF": 0, "MF_target": 15, "kS": 0}  # thesis weights only
+                                     "Wo": 64, "MF": 0, "MF_target": 15, "kS": 0,
+                                     "violation": 0}  # thesis weights only
     space = {p.name: p for p in at1.space.params}
     assert (space["k"].low, space["k"].high) == (0.4, 1.0)
     assert (space["c"].low, space["c"].high) == (1.0, 1000.0)  # 1/c ∈ [0.001, 1] s

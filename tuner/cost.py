@@ -48,6 +48,9 @@ COST_ASSUMPTIONS = (
     "presets, 1000 in the generated default and frontier presets, so a sweep cell maximises the "
     "well-tuned index first and the thesis's penalties rank parameter sets within one MF level)",
     "cost: optional scale term w_kS*(1 - k_S) (not in eq. 5.18; only the frontier preset uses it)",
+    "cost: optional violation term w_violation * sum of the relative excesses of the criterion components "
+    "over their limits (criteria.margins; not in eq. 5.18; weight 0 in the thesis presets) - it grades "
+    "the MF plateaus that the e^<x - x_lim>^2 - 1 penalties leave flat",
     "cost: a penalty that overflows (J_k = inf) gives F = inf with status ok; samplers rank it like "
     "a failed trial",
     "cost: any exception, NaN cost or solver failure gives status 'failed' with its reason; the run "
@@ -76,6 +79,8 @@ class CostWeights:
     """The well-tuned index the MF term asks for (15; the frontier search asks for 14)."""
     kS: float = 0.0
     """Weight of the scale shortfall 1 − k_S (the frontier search: largest k_S; 0 = as printed)."""
+    violation: float = 0.0
+    """Weight of the summed relative criterion excess (:mod:`criteria.margins`; 0 = as printed)."""
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -89,7 +94,7 @@ class CostWeights:
         """Weights from {P, fsh, omega, omega_dot, sc, tr, Wo}; missing keys keep the defaults."""
         if not isinstance(data, Mapping):
             raise TuningProblemError(f"{where}: expected a mapping of {list(PENALTY_KEYS)}, got {data!r}")
-        valid = [*PENALTY_KEYS, "MF", "MF_target", "kS"]
+        valid = [*PENALTY_KEYS, "MF", "MF_target", "kS", "violation"]
         unknown = sorted(set(data) - set(valid))
         if unknown:
             raise TuningProblemError(f"{where}.{unknown[0]}: unknown weight; valid: {valid}")
@@ -103,17 +108,19 @@ class CostWeights:
 
 
 def weighted_cost(weights: CostWeights, penalties: Mapping[str, float], MF: int | None = None,
-                  k_S: float | None = None) -> float:
+                  k_S: float | None = None, violation: float | None = None) -> float:
     """F = Σ_k w_k·J_k (eq. 5.18) over ``penalties`` {J_P, ..., J_Wo}; w_k = 0 terms are skipped.
 
-    mcatune extensions (weight 0 = the thesis's cost): w_MF·max(0, MF_target − MF) and
-    w_kS·(1 − k_S).
+    mcatune extensions (weight 0 = the thesis's cost): w_MF·max(0, MF_target − MF),
+    w_kS·(1 − k_S) and w_violation·(summed relative criterion excess).
     """
     total = 0.0
     if weights.MF and MF is not None:
         total += weights.MF * max(0.0, weights.MF_target - int(MF))
     if weights.kS and k_S is not None:
         total += weights.kS * (1.0 - float(k_S))
+    if weights.violation and violation is not None:
+        total += weights.violation * float(violation)
     for key in PENALTY_KEYS:
         w = getattr(weights, key)
         if w:
@@ -307,7 +314,7 @@ def evaluate(problem: TuningProblem, params: Mapping[str, Any]) -> Evaluation:
         motion = simulate_ride(ctx.spec, mca_params, ctx.track, k, ctx.plant)
         report = criteria.evaluate(motion, ctx.profile)
         pen = report.penalties.as_dict()
-        cost = weighted_cost(problem.weights, pen, report.MF, report.quantities.k_S)
+        cost = weighted_cost(problem.weights, pen, report.MF, report.quantities.k_S, report.violation)
     except Exception as exc:  # noqa: BLE001 - a failing evaluation becomes a failed trial (SPEC §7)
         return failed_evaluation(params, f"{type(exc).__name__}: {exc}", k, time.perf_counter() - t0)
     runtime = time.perf_counter() - t0
