@@ -5,7 +5,9 @@
 Full grid: D = 10, 30; budgets 50·D and 1000·D; 15 seeds; samplers mvmo, mvmo-sh, Optuna CMA-ES,
 Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI MVMO 1.1.0 peer (run through
 ``mvmo_peer_runner.py`` with its own interpreter, skipped when ``--peer`` does not exist).
-``--quick``: D = 10 only, 5 seeds (CMA-ES 3 at 1000·D).  Prints JSON with the published CEC 2014
+``--quick``: D = 10 only, 5 seeds (CMA-ES 3 at 1000·D).  The slow samplers (Optuna CMA-ES at
+1000·D, about 1 ms per trial, and TPE at D = 30, O(n²)) run ``--slow-seeds`` (5) seeds in the full grid.
+``--dims 10`` / ``--dims 30`` split the grid over two processes.  Prints JSON with the published CEC 2014
 expensive-track MVMO means (SPEC §6) beside the functions whose name matches.
 """
 
@@ -63,8 +65,11 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--peer", default="/tmp/mvmo-peer/bin/python")
     ap.add_argument("--funcs", default=",".join(FUNCS))
+    ap.add_argument("--dims", default=None, help="comma-separated D values (default 10,30; --quick: 10)")
+    ap.add_argument("--slow-seeds", type=int, default=5,
+                    help="seeds for the slow samplers: CMA-ES at 1000*D and TPE at D = 30 (full grid)")
     args = ap.parse_args()
-    dims = (10,) if args.quick else (10, 30)
+    dims = tuple(int(d) for d in args.dims.split(",")) if args.dims else ((10,) if args.quick else (10, 30))
     seeds = 5 if args.quick else 15
     peer = args.peer if os.path.exists(args.peer) else None
     rows, t_start = [], time.perf_counter()
@@ -79,8 +84,8 @@ def main() -> None:
                     if sampler == "tpe" and mult > 50:
                         continue  # O(n²): 50·D only
                     n = seeds
-                    if sampler in ("cmaes",) and mult > 50:
-                        n = 3 if args.quick else 5
+                    if (sampler == "cmaes" and mult > 50) or (sampler == "tpe" and dim > 10):
+                        n = 3 if args.quick else min(seeds, args.slow_seeds)
                     if sampler == "mvmo-pypi-1.1.0":
                         if peer is None:
                             continue

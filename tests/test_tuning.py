@@ -151,7 +151,8 @@ def test_every_registered_mca_has_a_valid_default_preset(mca):
     spec = get_mca(mca)
     defaults = {f["name"]: f["default"] for f in spec.schema()}
     assert preset.scale == 0.4 and preset.weights == CostWeights(P=256, omega=64, omega_dot=64, sc=4, tr=1,
-                                                                 fsh=64, Wo=64, MF=1000)
+                                                                 fsh=64, Wo=64, MF=1000,
+                                                                 violation=100)
     for p in preset.space.params:
         assert p.low <= defaults[p.name] <= p.high, p.name
         if p.log:  # two decades around the default unless clipped to the admissible limits

@@ -29,8 +29,14 @@ DEFAULT_PRESET_DECADES = 2.0
 DEFAULT_PRESET_SCALE = 0.4
 """Outer scale k of a generated ``default`` preset (the thesis's tuning point, ch. 5.4); overridable."""
 
-DEFAULT_PRESET_WEIGHTS = CostWeights(P=256, omega=64, omega_dot=64, sc=4, tr=1, fsh=64, Wo=64, MF=1000)
-"""Weights of a generated ``default`` preset: ZyRo AT2 (Tab. 5.13) plus the MF-first term."""
+DEFAULT_PRESET_WEIGHTS = CostWeights(P=256, omega=64, omega_dot=64, sc=4, tr=1, fsh=64, Wo=64, MF=1000,
+                                     violation=100)
+"""Weights of a generated ``default`` preset: ZyRo AT2 (Tab. 5.13) plus the MF-first and violation terms.
+
+w_violation = 100 makes a 1 % relative excess of a criterion component cost 1, more than the
+thesis's penalties differ within one MF level, so the search climbs out of an MF plateau
+instead of wandering on it (MPC* at k = 0.6 reached MF 15 only with it: benchmarks/RESULTS.md).
+"""
 
 PRESET_KEYS = ("description", "source", "criteria", "weights", "scale", "space", "fixed", "base_preset",
                "assumptions")
@@ -116,7 +122,8 @@ def default_preset(spec: MCASpec, scale: float = DEFAULT_PRESET_SCALE,
         source="generated from the MCA parameter schema (SPEC §6)",
         assumptions=(f"preset {spec.name}/default: generated; log parameters in {decades:g} decades around "
                      "the defaults, others in the schema bounds; weights = ZyRo AT2 (Tab. 5.13) plus the "
-                     f"MF-first term w_MF = 1000; k fixed at {scale:g}; criteria profile 'default'",))
+                     "MF-first term w_MF = 1000 and the violation term w_violation = 100; k fixed at "
+                     f"{scale:g}; criteria profile 'default'",))
 
 
 FRONTIER_K = (0.4, 1.5)
@@ -124,7 +131,11 @@ FRONTIER_K = (0.4, 1.5)
 
 FRONTIER_WEIGHTS = CostWeights(P=256, omega=64, omega_dot=64, sc=0, tr=1, fsh=64, Wo=64, MF=1000,
                                MF_target=14, kS=100)
-"""MF ≥ 14 first (w_MF = 1000), then the largest k_S (w_kS = 100), then the thesis's penalties."""
+"""MF ≥ 14 first (w_MF = 1000), then the largest k_S (w_kS = 100), then the thesis's penalties.
+
+No violation term here: it would also grade C5* (k_a), whose failure MF 14 allows, and so pull
+the search away from the largest k_S.
+"""
 
 
 def frontier_preset(spec: MCASpec, k_range: tuple[float, float] = FRONTIER_K) -> TuningPreset:
