@@ -1,6 +1,7 @@
 """Optimiser quality on CEC 2014 functions (opfunu): median and IQR of the final error f_best − f*.
 
-    python benchmarks/optimizers_cec.py [--quick] [--peer /tmp/mvmo-peer/bin/python]
+    python benchmarks/optimizers_cec.py [--quick] [--dims 10,30] [--peer /tmp/mvmo-peer/bin/python]
+    python benchmarks/optimizers_cec.py --render results/cec2014_D10.json results/cec2014_D30.json
 
 Full grid: D = 10, 30; budgets 50·D and 1000·D; 15 seeds; samplers mvmo, mvmo-sh, Optuna CMA-ES,
 Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI MVMO 1.1.0 peer (run through
@@ -60,15 +61,44 @@ def summary(errors: list[float]) -> dict:
     return {"median": float(med), "iqr": float(q3 - q1), "n": len(errors)}
 
 
+COLUMNS = ("mvmo", "mvmo-sh", "mvmo-pypi-1.1.0", "cmaes", "tpe", "de", "random")
+
+
+def markdown(rows: list[dict]) -> str:
+    """The RESULTS.md table: median (IQR) [seeds] per sampler, best median in bold, published MVMO mean."""
+    head = "| function | D | budget | " + " | ".join(COLUMNS) + " | published MVMO (50·D) |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 4)]
+    for row in sorted(rows, key=lambda r: (r["D"], r["budget"], r["func"])):
+        res = row["results"]
+        best = min((r["median"] for r in res.values()), default=None)
+        cells = []
+        for name in COLUMNS:
+            if name not in res:
+                cells.append("–")
+                continue
+            r = res[name]
+            text = f"{r['median']:.3g} ({r['iqr']:.2g})" + ("" if r["n"] == 15 else f" [{r['n']}]")
+            cells.append(f"**{text}**" if r["median"] == best else text)
+        pub = row.get("published_mvmo_mean_50D")
+        lines.append(f"| {row['func']} {row['name']} | {row['D']} | {row['budget']} | " + " | ".join(cells)
+                     + f" | {'–' if pub is None else pub} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--render", nargs="+", metavar="JSON",
+                    help="print the markdown table of saved result files instead of running")
     ap.add_argument("--peer", default="/tmp/mvmo-peer/bin/python")
     ap.add_argument("--funcs", default=",".join(FUNCS))
     ap.add_argument("--dims", default=None, help="comma-separated D values (default 10,30; --quick: 10)")
     ap.add_argument("--slow-seeds", type=int, default=5,
                     help="seeds for the slow samplers: CMA-ES at 1000*D and TPE at D = 30 (full grid)")
     args = ap.parse_args()
+    if args.render:
+        print(markdown([row for path in args.render for row in json.loads(Path(path).read_text())["rows"]]))
+        return
     dims = tuple(int(d) for d in args.dims.split(",")) if args.dims else ((10,) if args.quick else (10, 30))
     seeds = 5 if args.quick else 15
     peer = args.peer if os.path.exists(args.peer) else None
