@@ -93,6 +93,9 @@ def main() -> None:
     ap.add_argument("--peer", default="/tmp/mvmo-peer/bin/python")
     ap.add_argument("--funcs", default=",".join(FUNCS))
     ap.add_argument("--dims", default=None, help="comma-separated D values (default 10,30; --quick: 10)")
+    ap.add_argument("--budgets", default="50,1000", help="budget multipliers of D (default 50,1000)")
+    ap.add_argument("--peer-seeds-30", type=int, default=None,
+                    help="seeds for the PyPI peer at D = 30, 1000*D (default: all; ~1 ms per evaluation)")
     ap.add_argument("--slow-seeds", type=int, default=5,
                     help="seeds for the slow samplers: CMA-ES at 1000*D and TPE at D = 30 (full grid)")
     args = ap.parse_args()
@@ -104,7 +107,7 @@ def main() -> None:
     peer = args.peer if os.path.exists(args.peer) else None
     rows, t_start = [], time.perf_counter()
     for dim in dims:
-        for mult in (50, 1000):
+        for mult in (int(m) for m in args.budgets.split(",")):
             budget = mult * dim
             for func in args.funcs.split(","):
                 published = PUBLISHED_MVMO.get(func, {}).get(dim) if mult == 50 else None
@@ -119,6 +122,8 @@ def main() -> None:
                     if sampler == "mvmo-pypi-1.1.0":
                         if peer is None:
                             continue
+                        if dim > 10 and mult > 50 and args.peer_seeds_30:
+                            n = min(n, args.peer_seeds_30)
                         errs = [run_peer(peer, func, dim, budget, s) for s in range(n)]
                     else:
                         errs = [run_ours(sampler, func, dim, budget, s) for s in range(n)]
