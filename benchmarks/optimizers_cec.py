@@ -94,8 +94,11 @@ def main() -> None:
     ap.add_argument("--funcs", default=",".join(FUNCS))
     ap.add_argument("--dims", default=None, help="comma-separated D values (default 10,30; --quick: 10)")
     ap.add_argument("--budgets", default="50,1000", help="budget multipliers of D (default 50,1000)")
+    ap.add_argument("--samplers", default=",".join((*SAMPLERS, "mvmo-pypi-1.1.0")),
+                    help="comma-separated subset of the samplers (default: all)")
     ap.add_argument("--peer-seeds-30", type=int, default=None,
                     help="seeds for the PyPI peer at D = 30, 1000*D (default: all; ~1 ms per evaluation)")
+    ap.add_argument("--seeds", type=int, default=None, help="seeds per cell (default 15; --quick: 5)")
     ap.add_argument("--slow-seeds", type=int, default=5,
                     help="seeds for the slow samplers: CMA-ES at 1000*D and TPE at D = 30 (full grid)")
     args = ap.parse_args()
@@ -103,7 +106,7 @@ def main() -> None:
         print(markdown([row for path in args.render for row in json.loads(Path(path).read_text())["rows"]]))
         return
     dims = tuple(int(d) for d in args.dims.split(",")) if args.dims else ((10,) if args.quick else (10, 30))
-    seeds = 5 if args.quick else 15
+    seeds = args.seeds or (5 if args.quick else 15)
     peer = args.peer if os.path.exists(args.peer) else None
     rows, t_start = [], time.perf_counter()
     for dim in dims:
@@ -113,7 +116,7 @@ def main() -> None:
                 published = PUBLISHED_MVMO.get(func, {}).get(dim) if mult == 50 else None
                 row = {"func": func, "name": FUNCS[func], "D": dim, "budget": budget, "results": {},
                        "published_mvmo_mean_50D": published}
-                for sampler in (*SAMPLERS, "mvmo-pypi-1.1.0"):
+                for sampler in args.samplers.split(","):
                     if sampler == "tpe" and mult > 50:
                         continue  # O(n²): 50·D only
                     n = seeds
