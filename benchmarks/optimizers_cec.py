@@ -1,7 +1,7 @@
 """Optimiser quality on CEC 2014 functions (opfunu): median and IQR of the final error f_best − f*.
 
     python benchmarks/optimizers_cec.py [--quick] [--dims 10,30] [--peer /tmp/mvmo-peer/bin/python]
-    python benchmarks/optimizers_cec.py --render results/cec2014_D10.json results/cec2014_D30.json
+    python benchmarks/optimizers_cec.py --render benchmarks/results/cec2014_full.json
 
 Full grid: D = 10, 30; budgets 50·D and 1000·D; 15 seeds; samplers mvmo, mvmo-sh, Optuna CMA-ES,
 Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI MVMO 1.1.0 peer (run through
