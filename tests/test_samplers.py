@@ -63,6 +63,8 @@ def test_space_validation_names_the_parameter():
             SPACE.unit_point(bad)  # the samplers' fast path rejects NaN / inf too
     with pytest.raises(SearchSpaceError, match="shape"):
         SPACE.unit_point([[0.5, 0.5, 0.5]])
+    with pytest.raises(SearchSpaceError, match="shape"):
+        SPACE.unit_point(np.full((3, 1), 0.5))  # a column vector is not silently flattened
     assert SPACE.unit_point([0.5, 1.0 + 1e-12, 0.49])[0][1] == 1.0  # round-off clipped
     with pytest.raises(SearchSpaceError, match="params\\[1\\].*unknown keys"):
         SearchSpace.from_dict({"params": [{"name": "a", "low": 0, "high": 1}, {"name": "b", "low": 0,

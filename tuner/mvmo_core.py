@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from tuner.sampler import rank_key
+
 
 class MVMOSettingsError(ValueError):
     """Invalid MVMO setting; the message names the field."""
@@ -202,7 +204,7 @@ class Archive:
 
     def insert(self, x: Sequence[float], cost: float, feasible: bool) -> tuple[Archive, bool]:
         """Insert when not full or better than the worst kept; returns (archive, changed)."""
-        key = (0 if feasible else 1, float(cost))
+        key = rank_key(cost, feasible)
         keys = self.keys
         if len(keys) >= self.capacity and not key < keys[-1]:
             return self, False  # the common case late in a run

@@ -179,10 +179,13 @@ class SearchSpace:
 
     def _unit_list(self, x: Any) -> list[float]:
         """``x`` as a list of unit coordinates; round-off just outside [0, 1] is clipped."""
-        try:
-            xl = x.tolist() if isinstance(x, np.ndarray) and x.shape == (self.dim,) else [float(v) for v in x]
-        except (TypeError, ValueError):
-            xl = []
+        if isinstance(x, np.ndarray):
+            xl = x.tolist() if x.shape == (self.dim,) else []  # any other shape: the error below
+        else:
+            try:
+                xl = [float(v) for v in x]
+            except (TypeError, ValueError):
+                xl = []
         if len(xl) == self.dim:
             total = sum(xl)
             if total == total and min(xl) >= 0.0 and max(xl) <= 1.0:  # total != total: a NaN
