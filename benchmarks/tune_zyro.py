@@ -1,10 +1,19 @@
-"""ZyRo AT1 at a 2,000-evaluation budget per sampler: evaluations to the first MF >= 14 with k_S >= 0.9
-(issue 5's target; also for the harder k_S >= 0.95 and >= 0.98), final k_S and MF; medians over seeds.
+"""ZyRo AT1 at a 2,000-evaluation budget per sampler (issue 5, benchmark b).
 
-    python benchmarks/tune_zyro.py [--seeds 10] [--budget 2000] [--samplers mvmo,mvmo-sh,random,...]
-        [--backend process] [--workers 2]
+Two measurements, medians over seeds:
 
-Prints JSON.
+* **first hits** — evaluations to the first MF >= 14 with k_S >= 0.9 (the issue's target), and
+  with k_S >= 0.95 / >= 0.98, over ``--hit-seeds`` seeds (default 40).  A run stops once all
+  three targets are hit (``tune(stop=...)``), so many seeds are cheap; a run that never hits
+  counts as budget + 1.  First hits are roughly geometric (random search: p ≈ 8 % per sample),
+  so 10 seeds cannot separate two samplers: each sampler's median comes with a bootstrap 95 %
+  interval of its difference to random search's median (same seeds, paired).
+* **final quality** — final k_S and MF of full-budget runs over ``--final-seeds`` seeds (default 10).
+
+    python benchmarks/tune_zyro.py [--hit-seeds 40] [--final-seeds 10] [--budget 2000]
+        [--samplers mvmo,mvmo-sh,random,...] [--backend process] [--workers 2]
+
+Prints JSON (one line per sampler as it finishes, then everything).
 """
 
 from __future__ import annotations
@@ -13,59 +22,83 @@ import argparse
 import json
 import statistics
 
+import numpy as np
+
 from tuner.backends import make_backend
 from tuner.presets import load_tuning_preset
-from tuner.tuning import tune
+from tuner.tuning import TrialRecord, tune
 
 K_S_TARGETS = (0.9, 0.95, 0.98)
+BOOTSTRAP_SAMPLES = 10_000
 
 
-def first_hit(result, mf: int = 14, k_s: float = 0.9) -> int | None:
-    for t in result.trials:
-        ev = t.evaluation
-        if ev.status == "ok" and ev.MF is not None and ev.MF >= mf and ev.k_S >= k_s:
-            return t.number + 1
-    return None
+def is_hit(record: TrialRecord, k_s: float, mf: int = 14) -> bool:
+    ev = record.evaluation
+    return ev.status == "ok" and ev.MF is not None and ev.MF >= mf and ev.k_S >= k_s
 
 
-def _median_or_budget(hits: list[int | None], budget: int) -> dict:
-    """Median of first hits, counting a run that never hit as budget + 1 (so misses raise the median)."""
-    filled = [budget + 1 if h is None else h for h in hits]
-    return {"median": statistics.median(filled), "reached": f"{sum(h is not None for h in hits)}/{len(hits)}"}
+def first_hit(records: tuple[TrialRecord, ...] | list[TrialRecord], k_s: float, budget: int) -> int:
+    """1-based evaluation count of the first hit; budget + 1 when the run never hit."""
+    return next((r.number + 1 for r in sorted(records, key=lambda r: r.number) if is_hit(r, k_s)), budget + 1)
+
+
+def summary(hits: list[int], budget: int) -> dict:
+    q1, _, q3 = statistics.quantiles(hits, n=4)
+    return {"median": statistics.median(hits), "q1": q1, "q3": q3,
+            "reached": f"{sum(h <= budget for h in hits)}/{len(hits)}"}
+
+
+def median_difference_ci(a: list[int], b: list[int], seed: int = 0) -> list[float]:
+    """Bootstrap 95 % interval of median(a) − median(b), resampling seeds (paired)."""
+    a_arr, b_arr = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    idx = np.random.default_rng(seed).integers(0, len(a_arr), size=(BOOTSTRAP_SAMPLES, len(a_arr)))
+    diffs = np.median(a_arr[idx], axis=1) - np.median(b_arr[idx], axis=1)
+    return [float(v) for v in np.percentile(diffs, [2.5, 97.5])]
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--seeds", type=int, default=10)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--hit-seeds", type=int, default=40)
+    ap.add_argument("--final-seeds", type=int, default=10)
     ap.add_argument("--budget", type=int, default=2000)
     ap.add_argument("--samplers", default="mvmo,mvmo-sh,cmaes,de,random")
     ap.add_argument("--backend", default="process")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     problem = load_tuning_preset("zyro", "AT1").problem()
-    out = {"preset": "ZyRo/AT1", "budget": args.budget, "seeds": args.seeds, "backend": args.backend,
-           "workers": args.workers, "samplers": {}}
+    out = {"preset": "ZyRo/AT1", "budget": args.budget, "hit_seeds": args.hit_seeds,
+           "final_seeds": args.final_seeds, "backend": args.backend, "workers": args.workers,
+           "samplers": {}}
+
+    def all_hit(records: tuple[TrialRecord, ...]) -> bool:
+        return all(any(is_hit(r, k) for r in records) for k in K_S_TARGETS)
+
     with make_backend(args.backend, args.workers) as backend:
         for name in args.samplers.split(","):
-            runs = []
-            for seed in range(args.seeds):
+            hits = {str(k): [] for k in K_S_TARGETS}
+            for seed in range(args.hit_seeds):
+                r = tune(problem, name, args.budget, backend=backend, seed=seed, stop=all_hit)
+                for k in K_S_TARGETS:
+                    hits[str(k)].append(first_hit(r.trials, k, args.budget))
+            finals = []
+            for seed in range(args.final_seeds):
                 r = tune(problem, name, args.budget, backend=backend, seed=seed)
-                runs.append({"seed": seed, "first_MF14_kS09": first_hit(r),
-                             "first_MF14": {str(k): first_hit(r, k_s=k) for k in K_S_TARGETS},
-                             "final_k_S": r.best.evaluation.k_S, "final_MF": r.best_MF, "cost": r.best_cost,
-                             "wall_s": r.wall_s})
-            hits = [x["first_MF14_kS09"] for x in runs if x["first_MF14_kS09"] is not None]
-            out["samplers"][name] = {
-                "median_evals_to_MF14_kS09": statistics.median(hits) if hits else None,
-                "runs_reaching_it": f"{len(hits)}/{len(runs)}",
-                "median_evals_to_MF14_by_k_S": {
-                    str(k): _median_or_budget([x["first_MF14"][str(k)] for x in runs], args.budget)
-                    for k in K_S_TARGETS},
-                "median_final_k_S": statistics.median(x["final_k_S"] for x in runs),
-                "median_final_MF": statistics.median(x["final_MF"] for x in runs),
-                "median_wall_s": statistics.median(x["wall_s"] for x in runs), "runs": runs}
-            print(json.dumps({name: {k: v for k, v in out["samplers"][name].items() if k != "runs"}}),
-                  flush=True)
+                finals.append({"seed": seed, "k_S": r.best.evaluation.k_S, "MF": r.best_MF,
+                               "cost": r.best_cost, "wall_s": r.wall_s})
+            entry = {"first_hit": {k: summary(v, args.budget) for k, v in hits.items()},
+                     "hits": hits}
+            if finals:
+                entry.update(median_final_k_S=statistics.median(f["k_S"] for f in finals),
+                             median_final_MF=statistics.median(f["MF"] for f in finals),
+                             median_wall_s=statistics.median(f["wall_s"] for f in finals), finals=finals)
+            out["samplers"][name] = entry
+            print(json.dumps({name: {k: v for k, v in entry.items() if k not in ("hits", "finals")}}), flush=True)
+    if "random" in out["samplers"]:
+        ref = out["samplers"]["random"]["hits"]
+        for name, entry in out["samplers"].items():
+            if name != "random":
+                entry["median_minus_random_ci95"] = {
+                    k: median_difference_ci(entry["hits"][k], ref[k]) for k in entry["hits"]}
     print(json.dumps(out, indent=2))
 
 

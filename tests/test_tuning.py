@@ -273,6 +273,20 @@ def test_progress_reports_best_so_far():
     assert costs == sorted(costs, reverse=True)  # best-so-far never gets worse
 
 
+def test_stop_ends_the_run_after_the_batch_that_meets_it():
+    problem = _clrn_problem()
+    full = tune(problem, "random", 12, batch_size=2, seed=4)
+    seen = []
+
+    def stop(records):
+        seen.append(len(records))
+        return len(records) >= 5  # met inside the third batch: that batch still completes
+
+    early = tune(problem, "random", 12, batch_size=2, seed=4, stop=stop)
+    assert seen == [2, 4, 6] and early.evaluations == 6
+    assert [t.evaluation.cost for t in early.trials] == [t.evaluation.cost for t in full.trials[:6]]
+
+
 def test_small_zyro_tune_improves_its_cost():
     problem = load_tuning_preset("zyro", "AT2").problem()
     result = tune(problem, "mvmo", 40, batch_size=1, seed=0)

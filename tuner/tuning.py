@@ -5,8 +5,9 @@
 count; MVMO then draws each batch of offspring from one archive snapshot (a documented
 deviation from the sequential algorithm, ``MVMO_ASSUMPTIONS``), so a batch of 1 is the
 exact sequential MVMO.  After every batch ``on_batch(trials, sampler_state)`` receives the
-batch's trials and the sampler's JSON state (what a study store checkpoints), and
-``progress(info)`` a :class:`TuneProgress`.
+batch's trials and the sampler's JSON state (what a study store checkpoints),
+``progress(info)`` a :class:`TuneProgress`, and ``stop(records)`` (all trials so far) may end
+the run early by returning True (e.g. once a target MF is reached).
 """
 
 from __future__ import annotations
@@ -128,6 +129,7 @@ def quiet_optuna() -> Iterator[None]:
 
 OnBatch = Callable[[tuple[TrialRecord, ...], dict[str, Any]], None]
 OnProgress = Callable[[TuneProgress], None]
+StopWhen = Callable[[tuple[TrialRecord, ...]], bool]
 
 
 def tune(
@@ -140,6 +142,7 @@ def tune(
     progress: OnProgress | None = None,
     on_batch: OnBatch | None = None,
     sampler_options: Mapping[str, Any] | None = None,
+    stop: StopWhen | None = None,
 ) -> TuneResult:
     """Tune ``problem`` with ``sampler`` over ``budget`` evaluations (eq. 5.18 cost, feasibility = G1).
 
@@ -199,6 +202,8 @@ def tune(
                                           best_MF=None if ev is None else ev.MF,
                                           best_k_S=math.nan if ev is None else ev.k_S, failed=failed,
                                           elapsed_s=time.perf_counter() - t0))
+                if stop is not None and stop(tuple(records)):
+                    break
     finally:
         if own_backend:
             be.close()
