@@ -10,6 +10,11 @@ Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI MVMO 1.1.0
 1000·D, about 1 ms per trial, and TPE at D = 30, O(n²)) run ``--slow-seeds`` (5) seeds in the full grid.
 ``--dims 10`` / ``--dims 30`` split the grid over two processes.  Prints JSON with the published CEC 2014
 expensive-track MVMO means (SPEC §6) beside the functions whose name matches.
+
+Extras, not in the default grid: sampler ``mvmo-sh+ls`` is MVMO-SH with its optional local search on
+(``local_search_prob = 0.05`` per offspring, once, for the rest of the budget) and function ``S0`` is
+the shifted sphere of the expensive track (shift = CEC 2014 F1's shift vector, no rotation), e.g.
+``--funcs S0,F4,F5,F9 --samplers mvmo,mvmo-sh,mvmo-sh+ls``.
 """
 
 from __future__ import annotations
@@ -29,23 +34,42 @@ from tuner.samplers import make_sampler, optimize
 from tuner.space import Param, SearchSpace
 from tuner.tuning import quiet_optuna
 
-FUNCS = {"F1": "rotated high-conditioned elliptic", "F4": "shifted rotated Rosenbrock",
-         "F5": "shifted rotated Ackley", "F9": "shifted rotated Rastrigin"}
-PUBLISHED_MVMO = {  # CEC 2014 expensive track, 50·D evaluations, mean error (SPEC §6); matched by name only
-    "F4": {10: 1.07, 30: 34.4}, "F5": {10: 4.92, 30: 7.92}, "F9": {10: 26.2, 30: 84.9}}
+FUNCS = {"S0": "shifted sphere", "F1": "rotated high-conditioned elliptic",
+         "F4": "shifted rotated Rosenbrock", "F5": "shifted rotated Ackley",
+         "F9": "shifted rotated Rastrigin"}
+# CEC 2014 expensive track, 50·D evaluations, mean error (SPEC §6); matched by name only
+PUBLISHED_MVMO = {
+    "S0": {10: 0.0, 30: 0.0}, "F4": {10: 1.07, 30: 34.4},
+    "F5": {10: 4.92, 30: 7.92}, "F9": {10: 26.2, 30: 84.9}}
 SAMPLERS = ("mvmo", "mvmo-sh", "cmaes", "tpe", "de", "random")
+DEFAULT_FUNCS = ("F1", "F4", "F5", "F9")
+# name -> (sampler, options)
+VARIANTS = {"mvmo-sh+ls": ("mvmo-sh", {"local_search_prob": 0.05})}
+
+
+class ShiftedSphere:
+    """f(x) = Σ(x − o)², o = CEC 2014 F1's shift (the expensive track's shifted sphere), f* = 0."""
+
+    f_global = 0.0
+
+    def __init__(self, ndim: int) -> None:
+        self.shift = np.asarray(cec2014.F12014(ndim=ndim).f_shift[:ndim], dtype=float)
+
+    def evaluate(self, x: np.ndarray) -> float:
+        return float(np.sum((x - self.shift) ** 2))
 
 
 def run_ours(sampler: str, func: str, dim: int, budget: int, seed: int) -> float:
-    f = getattr(cec2014, f"{func}2014")(ndim=dim)
+    f = ShiftedSphere(dim) if func == "S0" else getattr(cec2014, f"{func}2014")(ndim=dim)
     space = SearchSpace(tuple(Param(f"x{i}", -100.0, 100.0) for i in range(dim)))
     names = space.names
 
     def objective(p: dict) -> float:
         return float(f.evaluate(np.array([p[n] for n in names])))
 
+    name, options = VARIANTS.get(sampler, (sampler, {}))
     with quiet_optuna():
-        result = optimize(objective, space, make_sampler(sampler, space, budget, seed=seed))
+        result = optimize(objective, space, make_sampler(name, space, budget, seed=seed, **options))
     return result.best.cost - f.f_global
 
 
@@ -61,18 +85,19 @@ def summary(errors: list[float]) -> dict:
     return {"median": float(med), "iqr": float(q3 - q1), "n": len(errors)}
 
 
-COLUMNS = ("mvmo", "mvmo-sh", "mvmo-pypi-1.1.0", "cmaes", "tpe", "de", "random")
+COLUMNS = ("mvmo", "mvmo-sh", "mvmo-sh+ls", "mvmo-pypi-1.1.0", "cmaes", "tpe", "de", "random")
 
 
 def markdown(rows: list[dict]) -> str:
     """The RESULTS.md table: median (IQR) [seeds] per sampler, best median in bold, published MVMO mean."""
-    head = "| function | D | budget | " + " | ".join(COLUMNS) + " | published MVMO (50·D) |"
-    lines = [head, "|" + "---|" * (len(COLUMNS) + 4)]
+    columns = [c for c in COLUMNS if any(c in r["results"] for r in rows)]
+    head = "| function | D | budget | " + " | ".join(columns) + " | published MVMO (50·D) |"
+    lines = [head, "|" + "---|" * (len(columns) + 4)]
     for row in sorted(rows, key=lambda r: (r["D"], r["budget"], r["func"])):
         res = row["results"]
         best = min((r["median"] for r in res.values()), default=None)
         cells = []
-        for name in COLUMNS:
+        for name in columns:
             if name not in res:
                 cells.append("–")
                 continue
@@ -91,7 +116,8 @@ def main() -> None:
     ap.add_argument("--render", nargs="+", metavar="JSON",
                     help="print the markdown table of saved result files instead of running")
     ap.add_argument("--peer", default="/tmp/mvmo-peer/bin/python")
-    ap.add_argument("--funcs", default=",".join(FUNCS))
+    ap.add_argument("--funcs", default=",".join(DEFAULT_FUNCS),
+                    help=f"comma-separated, of {', '.join(FUNCS)}")
     ap.add_argument("--dims", default=None, help="comma-separated D values (default 10,30; --quick: 10)")
     ap.add_argument("--budgets", default="50,1000", help="budget multipliers of D (default 50,1000)")
     ap.add_argument("--samplers", default=",".join((*SAMPLERS, "mvmo-pypi-1.1.0")),

@@ -92,7 +92,8 @@ def main() -> None:
                              median_final_MF=statistics.median(f["MF"] for f in finals),
                              median_wall_s=statistics.median(f["wall_s"] for f in finals), finals=finals)
             out["samplers"][name] = entry
-            print(json.dumps({name: {k: v for k, v in entry.items() if k not in ("hits", "finals")}}), flush=True)
+            brief = {k: v for k, v in entry.items() if k not in ("hits", "finals")}
+            print(json.dumps({name: brief}), flush=True)
     if "random" in out["samplers"]:
         ref = out["samplers"]["random"]["hits"]
         for name, entry in out["samplers"].items():
