@@ -12,7 +12,7 @@ Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI MVMO 1.1.0
 expensive-track MVMO means (SPEC §6) beside the functions whose name matches.
 
 Extras, not in the default grid: sampler ``mvmo-sh+ls`` is MVMO-SH with its optional local search on
-(``local_search_prob = 0.05`` per offspring, once, for the rest of the budget) and function ``S0`` is
+(``sampler_variants.py``) and function ``S0`` is
 the shifted sphere of the expensive track (shift = CEC 2014 F1's shift vector, no rotation), e.g.
 ``--funcs S0,F4,F5,F9 --samplers mvmo,mvmo-sh,mvmo-sh+ls``.
 """
@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 from opfunu.cec_based import cec2014
+from sampler_variants import resolve
 
 from tuner.samplers import make_sampler, optimize
 from tuner.space import Param, SearchSpace
@@ -43,8 +44,6 @@ PUBLISHED_MVMO = {
     "F5": {10: 4.92, 30: 7.92}, "F9": {10: 26.2, 30: 84.9}}
 SAMPLERS = ("mvmo", "mvmo-sh", "cmaes", "tpe", "de", "random")
 DEFAULT_FUNCS = ("F1", "F4", "F5", "F9")
-# name -> (sampler, options)
-VARIANTS = {"mvmo-sh+ls": ("mvmo-sh", {"local_search_prob": 0.05})}
 
 
 class ShiftedSphere:
@@ -67,7 +66,7 @@ def run_ours(sampler: str, func: str, dim: int, budget: int, seed: int) -> float
     def objective(p: dict) -> float:
         return float(f.evaluate(np.array([p[n] for n in names])))
 
-    name, options = VARIANTS.get(sampler, (sampler, {}))
+    name, options = resolve(sampler)
     with quiet_optuna():
         result = optimize(objective, space, make_sampler(name, space, budget, seed=seed, **options))
     return result.best.cost - f.f_global

@@ -13,6 +13,8 @@ Two measurements, medians over seeds:
     python benchmarks/tune_zyro.py [--hit-seeds 40] [--final-seeds 10] [--budget 2000]
         [--samplers mvmo,mvmo-sh,random,...] [--backend process] [--workers 2]
 
+Samplers: the product's names plus the variants of ``sampler_variants.py`` (e.g. ``mvmo-sh+ls``).
+
 Prints JSON (one line per sampler as it finishes, then everything).
 """
 
@@ -23,6 +25,7 @@ import json
 import statistics
 
 import numpy as np
+from sampler_variants import resolve
 
 from tuner.backends import make_backend
 from tuner.presets import load_tuning_preset
@@ -75,14 +78,16 @@ def main() -> None:
 
     with make_backend(args.backend, args.workers) as backend:
         for name in args.samplers.split(","):
+            sampler, options = resolve(name)
             hits = {str(k): [] for k in K_S_TARGETS}
             for seed in range(args.hit_seeds):
-                r = tune(problem, name, args.budget, backend=backend, seed=seed, stop=all_hit)
+                r = tune(problem, sampler, args.budget, backend=backend, seed=seed, stop=all_hit,
+                         sampler_options=options)
                 for k in K_S_TARGETS:
                     hits[str(k)].append(first_hit(r.trials, k, args.budget))
             finals = []
             for seed in range(args.final_seeds):
-                r = tune(problem, name, args.budget, backend=backend, seed=seed)
+                r = tune(problem, sampler, args.budget, backend=backend, seed=seed, sampler_options=options)
                 finals.append({"seed": seed, "k_S": r.best.evaluation.k_S, "MF": r.best_MF,
                                "cost": r.best_cost, "wall_s": r.wall_s})
             entry = {"first_hit": {k: summary(v, args.budget) for k, v in hits.items()},
