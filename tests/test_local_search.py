@@ -24,7 +24,7 @@ def drive(search: LocalSearch, f, first: int = 0) -> tuple[LocalSearch, int]:
     """Ask/tell the search alone until it finishes; returns (search, evaluations)."""
     n = first
     while True:
-        points, finished = search.propose()
+        search, points, finished = search.propose()
         if finished:
             return search, n - first
         assert points, "a lone search is never waiting"
@@ -55,22 +55,25 @@ def test_evaluation_cap_is_never_exceeded():
 def test_json_round_trip_mid_search_gives_identical_proposals():
     search = LocalSearch.start([0.5] * 5, 400, 1e-7)
     for n in range(3 * 6):  # three gradients in
-        points, _ = search.propose()
+        search, points, _ = search.propose()
         search = search.issue(n, points[0]).record(n, quadratic(points[0]), True, True)
+    search, _, _ = search.propose()  # one point queued
+    search = search.issue(99, search.queued[0])
     restored = LocalSearch.from_dict(json.loads(json.dumps(search.to_dict())))
     assert restored == search and restored.propose() == search.propose()
+    assert restored.propose()[1] == list(search.queued)  # from the queue, no replay
 
 
 def test_waits_on_pending_points_and_stops_on_a_failure():
     search = LocalSearch.start([0.5, 0.5], 50, 1e-7)
-    points, finished = search.propose()
+    search, points, finished = search.propose()
     assert len(points) == 3 and not finished
     for n, p in enumerate(points):
         search = search.issue(n, p)
-    assert search.propose() == ([], False)  # all in flight: nothing new, not finished
+    assert search.queued == () and search.propose()[1:] == ([], False)  # all in flight: waiting
     search = search.record(0, float("nan"), True, True)  # the centre failed
     search = search.record(1, 1.0, True, True).record(2, 2.0, True, True)
-    assert search.propose() == ([], True)
+    assert search.propose()[1:] == ([], True)
     assert search.best() == (points[1], 1.0, True)
 
 

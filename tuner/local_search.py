@@ -46,7 +46,7 @@ class LocalSearch:
     """One local search: start point, evaluation cap, gradient step, results and pending points.
 
     ``values`` maps a point to (cost, feasible, ok); ``issued`` maps a pending trial number
-    to the point it evaluates.
+    to the point it evaluates; ``queued`` are points the last replay asked for, not yet issued.
     """
 
     x0: Point
@@ -55,6 +55,7 @@ class LocalSearch:
     values: Mapping[Point, tuple[float, bool, bool]]
     issued: Mapping[int, Point]
     owner: int = 0
+    queued: tuple[Point, ...] = ()
 
     @classmethod
     def start(cls, x0: Sequence[float], max_evals: int, step: float, owner: int = 0) -> LocalSearch:
@@ -66,7 +67,10 @@ class LocalSearch:
         return len(self.values) + len(self.issued)
 
     def issue(self, number: int, point: Point) -> LocalSearch:
-        return replace(self, issued={**self.issued, int(number): point})
+        queued = list(self.queued)
+        if point in queued:
+            queued.remove(point)
+        return replace(self, issued={**self.issued, int(number): point}, queued=tuple(queued))
 
     def owns(self, number: int) -> bool:
         return number in self.issued
@@ -78,8 +82,17 @@ class LocalSearch:
         ok = bool(ok and math.isfinite(cost))
         return replace(self, values={**self.values, point: (float(cost), bool(feasible), ok)}, issued=issued)
 
-    def propose(self) -> tuple[list[Point], bool]:
-        """(new points to evaluate next, finished).  [] and not finished: waiting on pending points."""
+    def propose(self) -> tuple[LocalSearch, list[Point], bool]:
+        """(search, new points to evaluate next, finished); [] and not finished: waiting on pending points.
+
+        The returned search keeps the points queued, so the next call does not replay.
+        """
+        if self.queued:
+            return self, list(self.queued), False
+        points, finished = self._replayed()
+        return replace(self, queued=tuple(points)), points, finished
+
+    def _replayed(self) -> tuple[list[Point], bool]:
         pending = set(self.issued.values())
         try:
             _replay(self)
@@ -103,14 +116,16 @@ class LocalSearch:
     def to_dict(self) -> dict[str, Any]:
         return {"x0": list(self.x0), "max_evals": self.max_evals, "step": self.step, "owner": self.owner,
                 "values": [[list(p), c, f, ok] for p, (c, f, ok) in self.values.items()],
-                "issued": [[n, list(p)] for n, p in self.issued.items()]}
+                "issued": [[n, list(p)] for n, p in self.issued.items()],
+                "queued": [list(p) for p in self.queued]}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> LocalSearch:
         values = {tuple(float(v) for v in p): (float(c), bool(f), bool(ok)) for p, c, f, ok in data["values"]}
         issued = {int(n): tuple(float(v) for v in p) for n, p in data["issued"]}
+        queued = tuple(tuple(float(v) for v in p) for p in data["queued"])
         return cls(tuple(float(v) for v in data["x0"]), int(data["max_evals"]), float(data["step"]),
-                   values, issued, int(data["owner"]))
+                   values, issued, int(data["owner"]), queued)
 
 
 def gradient_points(x: Point, step: float) -> list[Point]:

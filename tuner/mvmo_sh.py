@@ -182,7 +182,7 @@ class MVMOSHSampler(Sampler):
         number = first_number
         while len(out) < k:
             if self.local is not None and not waiting:
-                points, finished = self.local.propose()
+                self.local, points, finished = self.local.propose()
                 if finished:
                     owner = self.local.owner
                     particles[owner] = self._finish_local_search(particles[owner])
