@@ -127,3 +127,15 @@ def test_local_search_settings_name_the_field():
                        ("local_search_max", -1)):
         with pytest.raises(MVMOSettingsError, match=field):
             MVMOSHSampler(box(2), 10, 0, **{field: bad})
+
+
+def test_local_search_keeps_integer_variables_on_their_grid():
+    space = SearchSpace((Param("x0", -100.0, 100.0), Param("x1", -100.0, 100.0),
+                         Param("n", 1, 9, integer=True)))
+
+    def f(p: dict) -> float:
+        return (p["x0"] - 3.0) ** 2 + (p["x1"] + 7.0) ** 2 + (p["n"] - 4) ** 2
+
+    result = optimize(f, space, MVMOSHSampler(space, 200, seed=1, local_search_prob=1.0), 2)
+    assert all(float(t.params["n"]).is_integer() for t in result.trials)
+    assert result.best.cost < 1e-6  # the continuous part is polished, n found by the swarm
