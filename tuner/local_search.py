@@ -38,7 +38,7 @@ class _Need(Exception):
 
 
 class _Stop(Exception):
-    """Raised inside the replay: the search must end (budget spent or a failed evaluation)."""
+    """Raised inside the replay: a value it needs failed, so the search ends."""
 
 
 @dataclass(frozen=True)

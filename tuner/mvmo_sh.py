@@ -94,7 +94,8 @@ MVMO_SH_ASSUMPTIONS = MVMO_ASSUMPTIONS + (
     "offspring, at most local_search_max (1) times, with local_search_evals evaluations (None = the rest "
     "of the budget); driven through ask/tell by replaying the deterministic optimiser over the cached "
     "values; integer variables are evaluated snapped, so their differences are 0 and it leaves them "
-    "alone; only its final best enters the owning particle's archive; while it runs, the trial numbers "
+    "alone; a failed evaluation ends it; only its final best enters the owning particle's archive; "
+    "while it runs, the trial numbers "
     "it takes are turns skipped by their round-robin particle and the swarm fills the rest of a batch",
 )
 
