@@ -5,13 +5,15 @@ differences) for the rest of the budget.  Here the same role is played by scipy'
 bounded quasi-Newton L-BFGS-B on the unit cube with forward-difference gradients
 (step ``step``; a backward step at the upper bound).  scipy's minimisers are not
 ask/tell, so the search is *replayed*: L-BFGS-B is deterministic given the function
-values, so every call to :func:`propose` re-runs it from ``x0`` over the values
-cached so far and stops at the first point whose value is missing — that point (its
-value and its D gradient neighbours) is what the search asks for next.  The state is
-the start point and the cache, plain JSON, so a run resumes exactly.
+values, so :meth:`LocalSearch.propose` re-runs it from ``x0`` over the values cached
+so far and stops at the first point whose value is missing — that point and its D
+gradient neighbours are what the search asks for next.  They stay queued until all are
+issued, so there is one replay per gradient, not per point.  The state is the start
+point, the cache and the queue, plain JSON, so a run resumes exactly.
 
-The replay costs O(iterations²) optimiser steps per search, microseconds each, which
-is nothing next to one MCA simulation.
+The replays cost O(gradients²) L-BFGS-B steps per search (≈ 0.3 ms each, scipy 1.17):
+nothing next to MCA simulations, tens of seconds for a 1000·D run on a microsecond
+test function (benchmarks/RESULTS.md, section a′).
 """
 
 from __future__ import annotations
@@ -102,8 +104,8 @@ class LocalSearch:
                 return [], not pending  # budget spent: finished once nothing is in flight
             return new, False
         except _Stop:
-            return [], not pending
-        return [], not pending
+            pass  # a needed value failed: the search ends
+        return [], not pending  # converged or stopped: finished once nothing is in flight
 
     def best(self) -> tuple[Point, float, bool] | None:
         """Best evaluated point, feasibility first (None before any success)."""
