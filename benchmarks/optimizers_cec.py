@@ -6,8 +6,9 @@
 Full grid: D = 10, 30; budgets 50·D and 1000·D; 15 seeds; samplers mvmo, mvmo-sh, Optuna CMA-ES,
 Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI MVMO 1.1.0 peer (run through
 ``mvmo_peer_runner.py`` with its own interpreter, skipped when ``--peer`` does not exist).
-``--quick``: D = 10 only, 5 seeds (CMA-ES 3 at 1000·D).  The slow samplers (Optuna CMA-ES at
-1000·D, about 1 ms per trial, and TPE at D = 30, O(n²)) run ``--slow-seeds`` (5) seeds in the full grid.
+``--quick``: D = 10 only, 5 seeds.  The slow sampler, TPE at D = 30 (O(n²)), runs ``--slow-seeds`` (5)
+seeds in the full grid.  Column ``cmaes`` is Optuna's ``CmaEsSampler(seed)`` reproduced trial for trial
+by ``cmaes_replica.py`` (Optuna's own study costs O(trials) per trial: > 25 min per 30,000-trial run).
 ``--dims 10`` / ``--dims 30`` split the grid over two processes.  Prints JSON with the published CEC 2014
 expensive-track MVMO means (SPEC §6) beside the functions whose name matches.
 
@@ -28,6 +29,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from cmaes_replica import minimize_like_optuna_cmaes
 from opfunu.cec_based import cec2014
 from sampler_variants import resolve
 
@@ -66,6 +68,9 @@ def run_ours(sampler: str, func: str, dim: int, budget: int, seed: int) -> float
     def objective(p: dict) -> float:
         return float(f.evaluate(np.array([p[n] for n in names])))
 
+    if sampler == "cmaes":  # Optuna's CmaEsSampler trial for trial, at O(1) per trial (cmaes_replica.py)
+        x = minimize_like_optuna_cmaes(f.evaluate, np.full(dim, -100.0), np.full(dim, 100.0), budget, seed)
+        return x - f.f_global
     name, options = resolve(sampler)
     with quiet_optuna():
         result = optimize(objective, space, make_sampler(name, space, budget, seed=seed, **options))
@@ -125,7 +130,7 @@ def main() -> None:
                     help="seeds for the PyPI peer at D = 30, 1000*D (default: all; ~1 ms per evaluation)")
     ap.add_argument("--seeds", type=int, default=None, help="seeds per cell (default 15; --quick: 5)")
     ap.add_argument("--slow-seeds", type=int, default=5,
-                    help="seeds for the slow samplers: CMA-ES at 1000*D and TPE at D = 30 (full grid)")
+                    help="seeds for the slow sampler, TPE at D = 30 (full grid)")
     args = ap.parse_args()
     if args.render:
         print(markdown([row for path in args.render for row in json.loads(Path(path).read_text())["rows"]]))
@@ -145,7 +150,7 @@ def main() -> None:
                     if sampler == "tpe" and mult > 50:
                         continue  # O(n²): 50·D only
                     n = seeds
-                    if (sampler == "cmaes" and mult > 50) or (sampler == "tpe" and dim > 10):
+                    if sampler == "tpe" and dim > 10:
                         n = 3 if args.quick else min(seeds, args.slow_seeds)
                     if sampler == "mvmo-pypi-1.1.0":
                         if peer is None:
