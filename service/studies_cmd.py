@@ -62,8 +62,25 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
         raise InputError(f"--workers: must be a positive integer, got {args.workers}")
     batch = args.batch_size or (1 if args.backend == "sequential" else args.workers)
     return StudyConfig(mca=mca, budget=args.budget, preset=args.preset, scale=scale, track=args.track,
-                       plant=getattr(args, "plant", None), sampler=args.sampler, seed=args.seed,
+                       plant=getattr(args, "plant", None), sampler=args.sampler,
+                       sampler_options=_sampler_options(args.sampler_option or []), seed=args.seed,
                        batch_size=batch, sweep_id=sweep_id)
+
+
+def _sampler_options(items: list[str]) -> dict[str, Any]:
+    """``--sampler-option NAME=VALUE`` (repeatable); VALUE is read as JSON (1e-3, true, [0.5, 1]),
+    else kept as a string (best1bin)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise InputError(f"--sampler-option: expected NAME=VALUE, got {item!r}")
+        try:
+            value = json.loads(text)
+        except ValueError:
+            value = text
+        out[name.strip()] = value
+    return out
 
 
 def _run(store, study_id: str, args: argparse.Namespace, backend, desc: str) -> Any:
@@ -121,6 +138,7 @@ def _report_study(store, sid: str, args: argparse.Namespace, wall: float | None,
         print(f"mcatune: study {sid} {status}: no successful evaluation "
               f"({study.get('error') or (best or {}).get('error') or 'no trials'})", file=sys.stderr)
         return STATUS_EXIT.get(status, 1) or 1
+    options = study["config"].get("sampler_options") or {}
     if args.json:
         payload: dict[str, Any] = dict(ride["report"]) if ride else {}
         payload.update({"mca": study["mca"], "scale": ride["k"] if ride else study["scale"],
@@ -131,12 +149,13 @@ def _report_study(store, sid: str, args: argparse.Namespace, wall: float | None,
                                  "e_f_sh": best["e_f_sh"],
                                  "penalties": {n: best[n] for n in PENALTY_COLUMNS}},
                         "evaluations": study["n_trials"], "budget": study["budget"], "wall_s": wall,
-                        "sampler": study["sampler"], "seed": study["seed"], "preset": study["preset"],
-                        "db": store.url})
+                        "sampler": study["sampler"], "sampler_options": options, "seed": study["seed"],
+                        "preset": study["preset"], "db": store.url})
         print(dump_json(payload))
     else:
         print(f"study {sid} [{study['status']}] in {store.url}")
-        print(f"tuned {study['mca']} with preset {study['preset']}, sampler {study['sampler']}, "
+        settings = f" ({', '.join(f'{k}={v}' for k, v in options.items())})" if options else ""
+        print(f"tuned {study['mca']} with preset {study['preset']}, sampler {study['sampler']}{settings}, "
               f"seed {study['seed']}")
         print(f"evaluations {study['n_trials']} of budget {study['budget']}"
               + (f" in {wall:.1f} s ({study['n_trials'] / wall:.1f} eval/s)" if wall else ""))
@@ -407,6 +426,9 @@ def _study_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="default", help="tuning preset, e.g. AT1 (default: 'default')")
     p.add_argument("--budget", type=int, required=True, help="number of evaluations per study")
     p.add_argument("--sampler", default="mvmo", choices=SAMPLER_NAMES, help="optimiser (default mvmo)")
+    p.add_argument("--sampler-option", action="append", default=None, metavar="NAME=VALUE",
+                   help="a sampler setting, repeatable, e.g. local_search_prob=0.05 for mvmo-sh; VALUE "
+                        "is JSON or a plain string; an unknown NAME lists the valid ones")
     p.add_argument("--seed", type=int, default=None, help="random seed (default: fresh)")
     p.add_argument("--batch-size", type=int, default=None, help="evaluations per batch/checkpoint "
                                                                 "(default: the worker count)")

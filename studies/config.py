@@ -17,12 +17,17 @@ from mcas.registry import get_mca
 from mcas.tracks import get_track
 from tuner.cost import CostWeights, TuningProblem
 from tuner.presets import load_tuning_preset
-from tuner.samplers import SAMPLER_NAMES
+from tuner.sampler import SamplerError
+from tuner.samplers import SAMPLER_NAMES, SETTING_NAMES, make_sampler
 from tuner.space import Param, SearchSpace
 
 MAX_BUDGET = 1_000_000
 MAX_BATCH = 256
 MAX_SCALE = 1.5
+MAX_COUNT_SETTING = 1000
+"""Upper bound of the sampler settings that size memory or loops (particles, archive, population)."""
+_COUNT_SETTINGS = ("archive_size", "m_ini", "m_fin", "n_particles", "independent_steps", "min_good",
+                   "crossover_retries", "local_search_max", "popsize")
 
 
 class StudyConfigError(ValueError):
@@ -43,9 +48,14 @@ def _int(value: Any, name: str, lo: int, hi: int) -> int:
 def _float(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise StudyConfigError(f"{name}: expected a number, got {value!r}")
+    try:
+        value = float(value)
+    except OverflowError:  # an int beyond the float range
+        raise StudyConfigError(f"{name}: must be finite, got an integer of {len(str(value))} digits") \
+            from None
     if not math.isfinite(value):
         raise StudyConfigError(f"{name}: must be finite, got {value!r}")
-    return float(value)
+    return value
 
 
 @dataclass(frozen=True)
@@ -59,6 +69,7 @@ class StudyConfig:
     track: str = "s-curve"
     plant: str | None = None
     sampler: str = "mvmo"
+    sampler_options: Mapping[str, Any] = field(default_factory=dict)
     seed: int | None = None
     batch_size: int = 1
     start_from_preset: bool = True
@@ -106,7 +117,38 @@ class StudyConfig:
                                              for k, v in self.weights.items()})
         object.__setattr__(self, "space", {str(k): dict(v) if isinstance(v, Mapping) else v
                                            for k, v in self.space.items()})
-        self.problem()  # validates preset, scale and overrides against the MCA
+        problem = self.problem()  # validates preset, scale and overrides against the MCA
+        if not isinstance(self.sampler_options, Mapping):
+            raise StudyConfigError("sampler_options: expected a mapping {setting: value}")
+        object.__setattr__(self, "sampler_options", dict(self.sampler_options))
+        if self.sampler_options:
+            self._check_sampler_options(problem)
+
+    def _check_sampler_options(self, problem: TuningProblem) -> None:
+        """Known names for this sampler, JSON scalars (or a number pair), bounded counts; then the
+        sampler itself is built once, so its own checks run now and not in the worker."""
+        valid = SETTING_NAMES[self.sampler]
+        for name, value in self.sampler_options.items():
+            where = f"sampler_options.{name}"
+            if name not in valid:
+                raise StudyConfigError(f"{where}: not a setting of sampler {self.sampler!r} "
+                                       f"(valid: {list(valid) or 'none'})")
+            if isinstance(value, (list, tuple)):
+                if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                    raise StudyConfigError(f"{where}: expected a number, a string or a list of numbers, "
+                                           f"got {value!r}")
+                self.sampler_options[name] = [_float(v, where) for v in value]
+            elif isinstance(value, (int, float)) and not isinstance(value, bool):
+                _float(value, where)
+            elif value is not None and not isinstance(value, (bool, str)):
+                raise StudyConfigError(f"{where}: expected a number, true/false, a string or null, "
+                                       f"got {value!r}")
+            if name in _COUNT_SETTINGS and isinstance(value, int) and value > MAX_COUNT_SETTING:
+                raise StudyConfigError(f"{where}: at most {MAX_COUNT_SETTING}, got {value}")
+        try:
+            make_sampler(self.sampler, problem.space, self.budget, self.seed, **self.sampler_options)
+        except (SamplerError, ValueError, TypeError) as exc:
+            raise StudyConfigError(f"sampler_options: {exc}") from None
 
     # -- building -----------------------------------------------------------------------------
     def problem(self) -> TuningProblem:

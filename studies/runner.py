@@ -112,7 +112,8 @@ def run_study(store: Store, study_id: str, *, backend: Backend | None = None, ow
             if ckpt:
                 sampler = sampler_from_state(ckpt["sampler_state"])
             else:
-                sampler = make_sampler(config.sampler, problem.space, config.budget, config.seed)
+                sampler = make_sampler(config.sampler, problem.space, config.budget, config.seed,
+                                       **config.sampler_options)
                 if config.start_from_preset:
                     sampler.enqueue(preset_start_point(problem))
     except Exception as exc:  # noqa: BLE001 - a study that cannot start is marked failed

@@ -222,6 +222,14 @@ def test_submit_is_202_queued_and_runs_nothing(client):
     assert s["config"]["preset"] == "AT2" and s["job"]["state"] == "queued"
 
 
+def test_submit_with_sampler_options_stores_them(client):
+    options = {"local_search_prob": 0.05, "local_search_evals": 200}
+    r = study(client, sampler="mvmo-sh", sampler_options=options)
+    assert r.status_code == 202, r.text
+    s = client.get(f"/api/studies/{r.json()['id']}").json()
+    assert s["config"]["sampler_options"] == {"local_search_prob": 0.05, "local_search_evals": 200}
+
+
 @pytest.mark.parametrize("over, field", [
     ({"mca": "Nope"}, "mca:"),
     ({"budget": 0}, "body.budget:"),
@@ -241,6 +249,12 @@ def test_submit_is_202_queued_and_runs_nothing(client):
     ({"space": {"gamma": {"low": 0, "high": 1, "extra": 1}}}, "body.space.gamma.extra:"),
     ({"track": "../../etc/passwd.csv"}, "body.track:"),
     ({"plant": "/etc/robot.yaml"}, "body.plant:"),
+    ({"sampler_options": {"bogus": 1}}, "sampler_options.bogus:"),
+    ({"sampler": "mvmo-sh", "sampler_options": {"local_search_prob": 2}}, "sampler_options:"),
+    ({"sampler_options": {"fs_fin": {"deep": 1}}}, "body.sampler_options.fs_fin"),
+    ({"sampler_options": {"fs_fin": "Infinity"}}, "sampler_options"),
+    ({"sampler_options": [1]}, "body.sampler_options:"),
+    ({"sampler_options": {"fs_fin": 10**400}}, "sampler_options.fs_fin: must be finite"),
 ])
 def test_study_bad_input_is_422_naming_the_field(client, over, field):
     before = len(client.get("/api/studies").json()["studies"])

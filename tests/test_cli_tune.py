@@ -54,12 +54,28 @@ def test_tune_human_summary_and_progress_bar(capsys):
         (["--mca", "zyro", "--budget", "3", "--scale", "7"], "scale"),
         (["--mca", "zyro", "--budget", "3", "--workers", "0"], "--workers"),
         (["--mca", "zyro", "--budget", "3", "--track", "missing.csv"], "missing.csv"),
+        (["--mca", "zyro", "--budget", "3", "--sampler-option", "fs_fin"], "--sampler-option"),
+        (["--mca", "zyro", "--budget", "3", "--sampler-option", "n_particles=9"],
+         "sampler_options.n_particles"),
+        (["--mca", "zyro", "--budget", "3", "--sampler", "de", "--sampler-option", "strategy=best9bin"],
+         "best9bin"),
     ],
 )
 def test_bad_input_exits_2_naming_the_field(capsys, argv, message):
     code, out, err = run(capsys, *argv, "--no-progress", "--backend", "sequential")
     assert code == 2 and out == ""
     assert message in err and err.startswith("mcatune: error:")
+
+
+def test_sampler_options_are_used_and_reported(capsys):
+    code, out, _ = run(capsys, "--mca", "zyro", "--preset", "AT1", "--budget", "8", "--seed", "3",
+                       "--backend", "sequential", "--no-progress", "--json", "--sampler", "de",
+                       "--sampler-option", "popsize=2", "--sampler-option", "mutation=[0.4, 0.9]",
+                       "--sampler-option", "strategy=rand1bin")
+    assert code == 0
+    d = json.loads(out)
+    assert d["sampler_options"] == {"popsize": 2, "mutation": [0.4, 0.9], "strategy": "rand1bin"}
+    assert any("rand1bin, popsize 2*D, mutation (0.4, 0.9)" in a for a in d["assumptions"])
 
 
 def test_unknown_sampler_is_an_argparse_error(capsys):

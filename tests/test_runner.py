@@ -115,6 +115,12 @@ def test_cancel_stops_a_running_study(db_url):
     ("budget", 0, "budget"), ("mca", "nope", "mca"), ("sampler", "grid", "sampler"),
     ("preset", "AT9", "preset"), ("scale", 2.0, "scale"), ("weights", {"P": "x"}, "weights.P"),
     ("space", {"q1": {"low": 5, "high": 1}}, "space.q1"), ("track", "moon", "track"),
+    ("sampler_options", {"local_search_prob": 0.1}, "sampler_options.local_search_prob: not a setting"),
+    ("sampler_options", {"archive_size": 0}, "sampler_options: archive_size"),
+    ("sampler_options", {"archive_size": 10**6}, "sampler_options.archive_size: at most 1000"),
+    ("sampler_options", {"fs_fin": float("inf")}, "sampler_options.fs_fin: must be finite"),
+    ("sampler_options", {"fs_fin": {"a": 1}}, "sampler_options.fs_fin: expected a number"),
+    ("sampler_options", [1, 2], "sampler_options: expected a mapping"),
 ])
 def test_invalid_configs_rejected_naming_the_field_and_nothing_written(db_url, field, value, needle):
     store = Store(db_url)
@@ -131,3 +137,36 @@ def test_cli_rejects_bad_study_without_writing(tmp_path):
     p = cli("studies", "list", "--json", db=db)
     out, _ = p.communicate(timeout=60)
     assert json.loads(out) == []
+
+
+def test_sampler_options_reach_the_sampler_and_survive_a_resume(db_url):
+    """MVMO-SH with its local search on (SPEC §6: optional): the options are stored with the study,
+    the stored assumptions name them, and a study stopped half-way resumes to the same trials."""
+    options = {"local_search_prob": 0.5, "local_search_evals": 16}
+    config = StudyConfig.from_mapping({**CONFIG, "sampler": "mvmo-sh", "budget": 40, "batch_size": 4,
+                                       "sampler_options": options})
+    store = Store(db_url)
+    whole = store.create_study(config.store_fields(), config.as_dict())
+    run_study(store, whole)
+    first = store.create_study(config.store_fields(), config.as_dict())
+    stop_after = [2]
+
+    def progress(info):
+        stop_after[0] -= 1
+        if stop_after[0] == 0:
+            store.request_cancel(first)
+
+    run_study(store, first, progress=progress)
+    assert 0 < store.get_study(first)["n_trials"] < 40
+    store.requeue(first)
+    run_study(store, first)
+    a, b = store.trials(whole), store.trials(first)
+    assert [t["params"] for t in a] == [t["params"] for t in b] and len(a) == 40
+    assert store.get_study(whole)["config"]["sampler_options"] == {"local_search_prob": 0.5,
+                                                                     "local_search_evals": 16}
+    ride = store.get_artifact(whole, "best_ride")
+    assert any("local_search_prob=0.5" in line for line in ride["report"]["assumptions"])
+    default = StudyConfig.from_mapping({**CONFIG, "sampler": "mvmo-sh", "budget": 40, "batch_size": 4})
+    plain = store.create_study(default.store_fields(), default.as_dict())
+    run_study(store, plain)
+    assert [t["params"] for t in store.trials(plain)] != [t["params"] for t in a]

@@ -58,6 +58,15 @@ class _NeedCosts(Exception):  # noqa: N818 - control flow, not an error; not a T
         self.population = population
 
 
+DE_STRATEGIES = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "rand2exp", "randtobest1bin",
+                 "randtobest1exp", "currenttobest1bin", "currenttobest1exp", "best2bin", "best2exp")
+"""scipy.optimize.differential_evolution's strategy names."""
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 class DESampler(Sampler):
     """scipy.optimize.differential_evolution driven generation by generation.
 
@@ -89,6 +98,14 @@ class DESampler(Sampler):
         super().__init__(space, budget, seed)
         if isinstance(popsize, bool) or not isinstance(popsize, int) or popsize < 1:
             raise SamplerError(f"de: popsize must be a positive integer, got {popsize!r}")
+        pair = mutation if isinstance(mutation, (tuple, list)) else (mutation, mutation)
+        if len(pair) != 2 or not all(_is_number(v) and 0 <= v < 2 for v in pair) or pair[0] > pair[1]:
+            raise SamplerError(f"de: mutation must be a number in [0, 2) or a pair lo <= hi in [0, 2), "
+                               f"got {mutation!r}")
+        if not _is_number(recombination) or not 0 <= recombination <= 1:
+            raise SamplerError(f"de: recombination must be in [0, 1], got {recombination!r}")
+        if strategy not in DE_STRATEGIES:
+            raise SamplerError(f"de: strategy must be one of {list(DE_STRATEGIES)}, got {strategy!r}")
         self.options = {"popsize": popsize, "mutation": list(mutation) if isinstance(mutation, (tuple, list))
                         else mutation, "recombination": recombination, "strategy": strategy, "init": init}
         self.infeasible_penalty = float(infeasible_penalty)
@@ -99,9 +116,12 @@ class DESampler(Sampler):
 
     @property
     def assumptions(self) -> tuple[str, ...]:
+        o = self.options
         return (
-            "de: scipy differential_evolution (best1bin, popsize 15*D, mutation (0.5, 1), recombination "
-            "0.7, latin hypercube init, tol = atol = 0, no polish) on the unit cube",
+            f"de: scipy differential_evolution ({o['strategy']}, popsize {o['popsize']}*D, mutation "
+            f"{tuple(m) if isinstance(m := o['mutation'], list) else m}, recombination {o['recombination']}, "
+            f"{o['init'].replace('latinhypercube', 'latin hypercube')} init, tol = atol = 0, no polish) "
+            "on the unit cube",
             f"de: infeasible trials are told as cost + {self.infeasible_penalty:g}, failed ones as +inf",
             "de: state restored by replaying the told costs into DE from its seed",
         )

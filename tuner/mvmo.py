@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, Particle, offspring
+from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, Particle, changed_settings, offspring
 from tuner.sampler import Sampler, Trial
 from tuner.space import SearchSpace
 
@@ -54,7 +54,7 @@ class MVMOSampler(Sampler):
 
     @property
     def assumptions(self) -> tuple[str, ...]:
-        return MVMO_ASSUMPTIONS
+        return MVMO_ASSUMPTIONS + changed_settings("mvmo", self.settings)
 
     @property
     def best_x(self) -> np.ndarray | None:

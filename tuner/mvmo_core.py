@@ -97,6 +97,13 @@ MVMO_ASSUMPTIONS = (
 )
 
 
+def changed_settings(label: str, *settings: Any) -> tuple[str, ...]:
+    """One assumption line naming the settings (frozen dataclasses) that differ from their defaults."""
+    changed = [f"{f.name}={getattr(s, f.name)!r}" for s in settings for f in fields(s)
+               if getattr(s, f.name) != f.default]
+    return (f"{label}: settings changed from the SPEC §6 defaults: {', '.join(changed)}",) if changed else ()
+
+
 # ------------------------------------------------------------------ mapping function
 def mapping_h(xbar: np.ndarray, s1: np.ndarray, s2: np.ndarray, u: np.ndarray) -> np.ndarray:
     """h(x̄, s1, s2, u) = x̄(1 − e^{−u·s1}) + (1 − x̄)e^{−(1−u)·s2} (Erlich et al. 2010)."""

@@ -26,7 +26,14 @@ import numpy as np
 
 from tuner.local_search import LocalSearch
 from tuner.mvmo import coerce_settings
-from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, MVMOSettingsError, Particle, offspring
+from tuner.mvmo_core import (
+    MVMO_ASSUMPTIONS,
+    MVMOSettings,
+    MVMOSettingsError,
+    Particle,
+    changed_settings,
+    offspring,
+)
 from tuner.sampler import Sampler, Trial
 from tuner.space import SearchSpace
 
@@ -164,7 +171,7 @@ class MVMOSHSampler(Sampler):
 
     @property
     def assumptions(self) -> tuple[str, ...]:
-        return MVMO_SH_ASSUMPTIONS
+        return MVMO_SH_ASSUMPTIONS + changed_settings("mvmo-sh", self.settings, self.swarm)
 
     def ranking(self) -> list[int]:
         """Particle indices, best first (feasibility-first key of each archive best; ties by index)."""

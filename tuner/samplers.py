@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 from tuner.baselines import DESampler, OptunaSampler, RandomSampler
 from tuner.mvmo import MVMOSampler
-from tuner.mvmo_sh import MVMOSHSampler
+from tuner.mvmo_core import MVMOSettings
+from tuner.mvmo_sh import MVMOSHSampler, SwarmSettings
 from tuner.sampler import Candidate, Sampler, SamplerError, Trial, best_trial
 from tuner.space import SearchSpace
 
@@ -18,6 +19,16 @@ _CLASSES: dict[str, type[Sampler]] = {
     "mvmo": MVMOSampler, "mvmo-sh": MVMOSHSampler, "random": RandomSampler, "de": DESampler,
     "optuna": OptunaSampler,
 }
+
+_MVMO_SETTINGS = tuple(f.name for f in fields(MVMOSettings))
+SETTING_NAMES: dict[str, tuple[str, ...]] = {
+    "mvmo": _MVMO_SETTINGS,
+    "mvmo-sh": _MVMO_SETTINGS + tuple(f.name for f in fields(SwarmSettings)),
+    "random": (), "de": ("popsize", "mutation", "recombination", "strategy"), "tpe": (), "cmaes": (),
+}
+"""The control settings a study may set per sampler (``StudyConfig.sampler_options``): the MVMO /
+MVMO-SH settings dataclasses' fields and DE's scipy controls.  Plain JSON values; each sampler
+validates its own, naming the field."""
 
 
 def make_sampler(name: str, space: SearchSpace, budget: int, seed: int | None = None, **options: Any

@@ -53,6 +53,11 @@ class SpaceOverride(Body):
 Weights = Annotated[dict[Name, Annotated[float, Field(ge=0, allow_inf_nan=False)]],
                     Field(max_length=len(PENALTY_KEYS),
                           description=f"overrides of the weights w_k of eq. 5.18: {list(PENALTY_KEYS)}")]
+SamplerOptions = Annotated[
+    dict[Name, bool | int | FiniteFloat | Annotated[str, StringConstraints(max_length=64)]
+         | Annotated[list[FiniteFloat], Field(max_length=2)] | None],
+    Field(max_length=MAX_PARAMS, description="sampler settings, e.g. {\"local_search_prob\": 0.05} for "
+                                             "mvmo-sh (an unknown name is a 422 listing the valid ones)")]
 Space = Annotated[dict[Name, SpaceOverride],
                   Field(max_length=MAX_PARAMS, description="search ranges {param: {low, high, log}}")]
 
@@ -79,6 +84,7 @@ def build_models(settings: ApiSettings) -> ApiModels:
         preset: Name = Field("default", description="tuning preset, e.g. AT2 (GET /api/mcas lists them)")
         budget: Budget
         sampler: SamplerName = "mvmo"
+        sampler_options: SamplerOptions | None = None
         seed: Seed | None = None
         workers: Workers = 1
         batch_size: Batch | None = None

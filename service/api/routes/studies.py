@@ -39,7 +39,8 @@ def config_from_body(body, mca: str, scale: float | None, name: str = "", sweep_
     """The ``StudyConfig`` of a body (``workers`` is the batch size unless ``batch_size`` is given)."""
     space = {k: v.model_dump() for k, v in (body.space or {}).items()}
     return StudyConfig(mca=mca, budget=body.budget, preset=body.preset, scale=scale, track=body.track,
-                       sampler=body.sampler, seed=body.seed, batch_size=body.batch_size or body.workers,
+                       sampler=body.sampler, sampler_options=dict(body.sampler_options or {}), seed=body.seed,
+                       batch_size=body.batch_size or body.workers,
                        weights=dict(body.weights or {}), space=space, name=name, sweep_id=sweep_id)
 
 
