@@ -240,6 +240,12 @@ def test_tune_is_deterministic_per_seed():
     assert a.seed == 5 and a.sampler == "mvmo" and a.batch_size == 3 and a.wall_s > 0
 
 
+def test_a_preset_instead_of_a_problem_is_a_clear_error():
+    preset = load_tuning_preset("zyro", "AT1")
+    with pytest.raises(TypeError, match=r"expected a TuningProblem, got TuningPreset \(.*\.problem\(\)"):
+        tune(preset, "random", 3, seed=0)
+
+
 def test_failed_evaluations_do_not_stop_the_run():
     space = SearchSpace((Param("q1", -200.0, 400.0), Param("q2", 0.005, 0.5, log=True)))
     problem = TuningProblem("zyro", space, criteria="zyro-AT2", scale=0.4)

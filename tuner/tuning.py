@@ -151,6 +151,9 @@ def tune(
     None or match it; a restored sampler continues where its state left off).  ``backend``
     defaults to :class:`SequentialBackend` (closed here only if created here).
     """
+    if not isinstance(problem, TuningProblem):
+        hint = " (a TuningPreset: call .problem())" if hasattr(problem, "problem") else ""
+        raise TypeError(f"problem: expected a TuningProblem, got {type(problem).__name__}{hint}")
     if isinstance(sampler, Sampler):
         if sampler.space != problem.space:
             raise SamplerError("sampler: its search space differs from problem.space")
