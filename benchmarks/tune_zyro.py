@@ -11,7 +11,7 @@ Two measurements, medians over seeds:
 * **final quality** — final k_S and MF of full-budget runs over ``--final-seeds`` seeds (default 10).
 
     python benchmarks/tune_zyro.py [--hit-seeds 40] [--final-seeds 10] [--budget 2000]
-        [--samplers mvmo,mvmo-sh,random,...] [--backend process] [--workers 2]
+        [--samplers mvmo,mvmo-sh,random,...] [--backend process] [--workers 2] [--start preset]
 
 Samplers: the product's names plus the variants of ``sampler_variants.py`` (e.g. ``mvmo-sh+ls``).
 
@@ -28,8 +28,10 @@ import numpy as np
 from sampler_variants import resolve
 
 from tuner.backends import make_backend
+from tuner.cost import preset_start_point
 from tuner.presets import load_tuning_preset
-from tuner.tuning import TrialRecord, tune
+from tuner.samplers import make_sampler
+from tuner.tuning import TrialRecord, quiet_optuna, tune
 
 K_S_TARGETS = (0.9, 0.95, 0.98)
 BOOTSTRAP_SAMPLES = 10_000
@@ -67,27 +69,37 @@ def main() -> None:
     ap.add_argument("--samplers", default="mvmo,mvmo-sh,cmaes,de,random")
     ap.add_argument("--backend", default="process")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--start", choices=("none", "preset"), default="none",
+                    help="preset: enqueue the preset start point first, as a stored study does "
+                         "(tuner.cost.preset_start_point: tuned defaults, k at its lower bound)")
     args = ap.parse_args()
     problem = load_tuning_preset("zyro", "AT1").problem()
+    start = preset_start_point(problem) if args.start == "preset" else None
     out = {"preset": "ZyRo/AT1", "budget": args.budget, "hit_seeds": args.hit_seeds,
            "final_seeds": args.final_seeds, "backend": args.backend, "workers": args.workers,
-           "samplers": {}}
+           "start": start, "samplers": {}}
+
+    def sampler_for(name: str, seed: int):
+        base, options = resolve(name)
+        with quiet_optuna():
+            smp = make_sampler(base, problem.space, args.budget, seed, **options)
+        if start is not None:
+            smp.enqueue(start)
+        return smp
 
     def all_hit(records: tuple[TrialRecord, ...]) -> bool:
         return all(any(is_hit(r, k) for r in records) for k in K_S_TARGETS)
 
     with make_backend(args.backend, args.workers) as backend:
         for name in args.samplers.split(","):
-            sampler, options = resolve(name)
             hits = {str(k): [] for k in K_S_TARGETS}
             for seed in range(args.hit_seeds):
-                r = tune(problem, sampler, args.budget, backend=backend, seed=seed, stop=all_hit,
-                         sampler_options=options)
+                r = tune(problem, sampler_for(name, seed), backend=backend, stop=all_hit)
                 for k in K_S_TARGETS:
                     hits[str(k)].append(first_hit(r.trials, k, args.budget))
             finals = []
             for seed in range(args.final_seeds):
-                r = tune(problem, sampler, args.budget, backend=backend, seed=seed, sampler_options=options)
+                r = tune(problem, sampler_for(name, seed), backend=backend)
                 finals.append({"seed": seed, "k_S": r.best.evaluation.k_S, "MF": r.best_MF,
                                "cost": r.best_cost, "wall_s": r.wall_s})
             entry = {"first_hit": {k: summary(v, args.budget) for k, v in hits.items()},
