@@ -114,11 +114,25 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def merge_rows(files: list[list[dict]]) -> list[dict]:
+    """One row per (function, D, budget); a sampler's cell from a later file replaces an earlier one."""
+    merged: dict[tuple, dict] = {}
+    for rows in files:
+        for row in rows:
+            key = (row["func"], row["D"], row["budget"])
+            if key in merged:
+                merged[key]["results"].update(row["results"])
+            else:
+                merged[key] = {**row, "results": dict(row["results"])}
+    return list(merged.values())
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--render", nargs="+", metavar="JSON",
-                    help="print the markdown table of saved result files instead of running")
+                    help="print the markdown table of saved result files instead of running; cells of "
+                         "later files replace those of earlier ones")
     ap.add_argument("--peer", default="/tmp/mvmo-peer/bin/python")
     ap.add_argument("--funcs", default=",".join(DEFAULT_FUNCS),
                     help=f"comma-separated, of {', '.join(FUNCS)}")
@@ -133,7 +147,7 @@ def main() -> None:
                     help="seeds for the slow sampler, TPE at D = 30 (full grid)")
     args = ap.parse_args()
     if args.render:
-        print(markdown([row for path in args.render for row in json.loads(Path(path).read_text())["rows"]]))
+        print(markdown(merge_rows([json.loads(Path(path).read_text())["rows"] for path in args.render])))
         return
     dims = tuple(int(d) for d in args.dims.split(",")) if args.dims else ((10,) if args.quick else (10, 30))
     seeds = args.seeds or (5 if args.quick else 15)
