@@ -402,11 +402,23 @@ def test_form_submits_a_study_that_reaches_done(live):
     page.wait_for_selector("#form-status.error")
     assert "Authorization" in page.text_content("#form-status")
     page.fill("#f-token", TOKEN)
+    assert "archive_size" in page.text_content("#f-options-hint")  # mvmo's setting names
+    page.fill("#f-options", "{fs_fin: 10}")
+    page.click("#f-submit")
+    page.wait_for_selector("#form-status.error")
+    assert "sampler settings: a JSON object" in page.text_content("#form-status")
+    page.fill("#f-options", '{"bogus": 1}')
+    page.click("#f-submit")
+    page.wait_for_function("document.querySelector('#form-status').textContent.includes('sampler_options')")
+    assert "sampler_options.bogus" in page.text_content("#form-status")
+    page.fill("#f-options", '{"fs_fin": 10}')
+    page.focus("#f-options")
     page.keyboard.press("Enter")  # the form submits from the keyboard
     link = page.wait_for_selector("#new-study-link")
     sid = link.get_attribute("href").split("id=")[1]
     page.wait_for_selector(f"tr[data-study-id='{sid}'] .status[data-status='done']", timeout=60_000)
-    assert server.http.get(f"/api/studies/{sid}").json()["n_trials"] == 10
+    stored = server.http.get(f"/api/studies/{sid}").json()
+    assert stored["n_trials"] == 10 and stored["config"]["sampler_options"] == {"fs_fin": 10}
     assert page.evaluate("sessionStorage.getItem('mcatune.token')") == TOKEN
     page.screenshot(path=str(out / "jobs.png"), full_page=True)
     assert errors == []

@@ -29,7 +29,16 @@ async function fillForm() {
   };
   mcaSel.addEventListener("change", fillPresets);
   fillPresets();
-  $("f-sampler").replaceChildren(...m.samplers.map((s) => el("option", { value: s }, s)));
+  const samplerSel = $("f-sampler");
+  samplerSel.replaceChildren(...m.samplers.map((s) => el("option", { value: s }, s)));
+  const fillSettingsHint = () => {
+    const names = m.sampler_settings[samplerSel.value] || [];
+    $("f-options-hint").textContent = names.length
+      ? `JSON object, empty: SPEC §6 defaults; names: ${names.join(", ")}`
+      : `JSON object; ${samplerSel.value} takes no settings`;
+  };
+  samplerSel.addEventListener("change", fillSettingsHint);
+  fillSettingsHint();
   $("f-token").value = token.get();
   $("f-token").addEventListener("input", (ev) => token.set(ev.target.value.trim()));
 }
@@ -44,6 +53,8 @@ function body() {
   if (seed !== "") out.seed = Number(seed);
   const name = $("f-name").value.trim();
   if (name) out.name = name;
+  const options = $("f-options").value.trim();
+  if (options) out.sampler_options = options; // parsed in submit(), which reports a syntax error
   return out;
 }
 
@@ -60,6 +71,20 @@ async function submit(ev) {
     say("budget: a positive whole number of evaluations", true);
     $("f-budget").focus();
     return;
+  }
+  if (b.sampler_options !== undefined) {
+    let parsed = null;
+    try {
+      parsed = JSON.parse(b.sampler_options);
+    } catch (err) {
+      parsed = null;
+    }
+    if (parsed === null || typeof parsed !== "object" || Array.isArray(parsed)) {
+      say('sampler settings: a JSON object such as {"fs_fin": 20}', true);
+      $("f-options").focus();
+      return;
+    }
+    b.sampler_options = parsed;
   }
   $("f-submit").disabled = true;
   try {
