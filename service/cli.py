@@ -7,6 +7,7 @@ parameter file) exits with code 2 and a one-line message naming the field.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -90,6 +91,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         print(f"mcatune: error: {msg}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `mcatune ... | head`: the reader left; exit quietly like other CLI tools
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -306,6 +306,8 @@ def cmd_studies_show(args: argparse.Namespace) -> int:
     for k in ("mca", "preset", "scale", "track", "sampler", "seed", "budget", "batch_size", "n_trials",
               "error", "created_at", "updated_at"):
         print(f"  {k:<11} {study[k]}")
+        if k == "sampler" and study["config"].get("sampler_options"):
+            print(f"  {'settings':<11} {json.dumps(study['config']['sampler_options'])}")
     print(f"  job         {study['job']['state']} (owner {study['job']['lease_owner']}, "
           f"attempts {study['job']['attempts']}, cancel {study['job']['cancel_requested']})")
     if study["n_trials"]:

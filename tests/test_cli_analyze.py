@@ -64,3 +64,18 @@ def test_human_report_and_plot(capsys, tmp_path):
 def test_bad_input_exits_2_naming_the_field(capsys, argv, field):
     code, _, err = run_cli(capsys, "analyze", *argv)
     assert code == 2 and field in err
+
+
+def test_closed_pipe_ends_quietly():
+    """`mcatune analyze --json | head -1`: the ~90 kB answer overflows the pipe, the reader leaves;
+    the CLI exits 141 without a traceback."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "service.cli", "analyze", "--mca", "clrn", "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.readline()
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141, err
+    assert "Traceback" not in err
