@@ -2,7 +2,8 @@
 
 ``mvmo-sh+ls`` is MVMO-SH with its optional local search on (SPEC §6; off in the product's
 default): probability 0.05 per offspring of starting it from the swarm's best, once, for the
-rest of the budget.
+rest of the budget.  ``mvmo-sh+ls200`` caps that search at 200 evaluations (the setting the README
+suggests for MCA tuning).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from typing import Any
 
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "mvmo-sh+ls": ("mvmo-sh", {"local_search_prob": 0.05}),
+    "mvmo-sh+ls200": ("mvmo-sh", {"local_search_prob": 0.05, "local_search_evals": 200}),
 }
 
 
