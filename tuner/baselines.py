@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from tuner.sampler import Sampler, SamplerError, Trial
+from tuner.sampler import Sampler, SamplerError, Trial, is_real
 from tuner.space import SearchSpace
 
 INFEASIBLE_PENALTY = 1e6
@@ -63,10 +63,6 @@ DE_STRATEGIES = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "ra
 """scipy.optimize.differential_evolution's strategy names."""
 
 
-def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
 class DESampler(Sampler):
     """scipy.optimize.differential_evolution driven generation by generation.
 
@@ -99,10 +95,10 @@ class DESampler(Sampler):
         if isinstance(popsize, bool) or not isinstance(popsize, int) or popsize < 1:
             raise SamplerError(f"de: popsize must be a positive integer, got {popsize!r}")
         pair = mutation if isinstance(mutation, (tuple, list)) else (mutation, mutation)
-        if len(pair) != 2 or not all(_is_number(v) and 0 <= v < 2 for v in pair) or pair[0] > pair[1]:
+        if len(pair) != 2 or not all(is_real(v) and 0 <= v < 2 for v in pair) or pair[0] > pair[1]:
             raise SamplerError(f"de: mutation must be a number in [0, 2) or a pair lo <= hi in [0, 2), "
                                f"got {mutation!r}")
-        if not _is_number(recombination) or not 0 <= recombination <= 1:
+        if not is_real(recombination) or not 0 <= recombination <= 1:
             raise SamplerError(f"de: recombination must be in [0, 1], got {recombination!r}")
         if strategy not in DE_STRATEGIES:
             raise SamplerError(f"de: strategy must be one of {list(DE_STRATEGIES)}, got {strategy!r}")
@@ -117,11 +113,11 @@ class DESampler(Sampler):
     @property
     def assumptions(self) -> tuple[str, ...]:
         o = self.options
+        mutation = tuple(o["mutation"]) if isinstance(o["mutation"], list) else o["mutation"]
         return (
             f"de: scipy differential_evolution ({o['strategy']}, popsize {o['popsize']}*D, mutation "
-            f"{tuple(m) if isinstance(m := o['mutation'], list) else m}, recombination {o['recombination']}, "
-            f"{o['init'].replace('latinhypercube', 'latin hypercube')} init, tol = atol = 0, no polish) "
-            "on the unit cube",
+            f"{mutation}, recombination {o['recombination']}, {o['init']} init, tol = atol = 0, "
+            "no polish) on the unit cube",
             f"de: infeasible trials are told as cost + {self.infeasible_penalty:g}, failed ones as +inf",
             "de: state restored by replaying the told costs into DE from its seed",
         )

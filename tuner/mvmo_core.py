@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from tuner.sampler import rank_key
+from tuner.sampler import is_real, rank_key
 
 
 class MVMOSettingsError(ValueError):
@@ -50,9 +50,9 @@ class MVMOSettings:
             raise MVMOSettingsError(f"archive_size must be an integer >= 1, got {self.archive_size!r}")
         for name in ("fs_ini", "fs_fin", "d_ini"):
             v = getattr(self, name)
-            if not _is_real(v) or not v > 0:
+            if not is_real(v) or not v > 0:
                 raise MVMOSettingsError(f"{name} must be a positive finite number, got {v!r}")
-        if not _is_real(self.delta_d0) or not 0 < self.delta_d0 < 1:
+        if not is_real(self.delta_d0) or not 0 < self.delta_d0 < 1:
             raise MVMOSettingsError(f"delta_d0 must be in (0, 1), got {self.delta_d0!r}")
         if not _is_int(self.m_fin) or self.m_fin < 1:
             raise MVMOSettingsError(f"m_fin must be an integer >= 1, got {self.m_fin!r}")
@@ -348,8 +348,3 @@ def offspring(
 
 def _is_int(v: Any) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-
-
-def _is_real(v: Any) -> bool:
-    number = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-    return number and math.isfinite(v)

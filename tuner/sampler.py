@@ -92,6 +92,12 @@ TrialResult = Trial
 """Alias: the record told to :meth:`Sampler.tell`."""
 
 
+def is_real(v: Any) -> bool:
+    """A finite real number (numpy scalars included, bools excluded): the check of numeric settings."""
+    number = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+    return number and math.isfinite(v)
+
+
 def rank_key(cost: float, feasible: bool, ok: bool = True) -> tuple[int, float]:
     """Feasibility-first ordering (SPEC §6 step 3): feasible < infeasible < failed, then cost."""
     if not ok or not math.isfinite(cost):
