@@ -171,3 +171,23 @@ def test_optuna_proposes_its_own_params_and_rejects_bad_kind():
 def test_cmaes_without_package_is_a_clear_error():
     with pytest.raises(ModuleNotFoundError, match="cmaes"):
         make_sampler("cmaes", SPACE, 20, 0)
+
+
+@pytest.mark.parametrize("option, needle", [
+    ({"mutation": 2.5}, "mutation"), ({"mutation": (1.0, 0.5)}, "mutation"),
+    ({"mutation": float("nan")}, "mutation"), ({"recombination": 1.5}, "recombination"),
+    ({"strategy": "best9bin"}, "strategy"), ({"popsize": 0}, "popsize"),
+])
+def test_de_rejects_bad_controls_naming_them(option, needle):
+    space = SearchSpace((Param("a", 0.0, 1.0), Param("b", 0.0, 1.0)))
+    with pytest.raises(SamplerError, match=f"de: {needle}"):
+        make_sampler("de", space, 50, 0, **option)
+
+
+def test_changed_settings_are_named_in_the_assumptions():
+    space = SearchSpace((Param("a", 0.0, 1.0), Param("b", 0.0, 1.0)))
+    assert not any("settings changed" in a for a in make_sampler("mvmo", space, 50, 0).assumptions)
+    line = make_sampler("mvmo-sh", space, 50, 0, fs_fin=10.0, n_particles=3).assumptions[-1]
+    assert line == "mvmo-sh: settings changed from the SPEC §6 defaults: fs_fin=10.0, n_particles=3"
+    de = make_sampler("de", space, 50, 0, popsize=4, strategy="rand1bin").assumptions[0]
+    assert "rand1bin, popsize 4*D" in de
