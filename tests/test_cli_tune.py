@@ -49,7 +49,7 @@ def test_tune_human_summary_and_progress_bar(capsys):
     [
         (["--mca", "nope", "--budget", "3"], "nope"),
         (["--mca", "zyro", "--budget", "0"], "--budget"),
-        (["--mca", "zyro", "--budget", "3", "--preset", "AT9"], "AT9"),
+        (["--mca", "zyro", "--budget", "3", "--preset", "AT9"], "error: preset: unknown tuning preset 'AT9'"),
         (["--mca", "zyro", "--budget", "3", "--preset", "AT1", "--scale", "0.5"], "scale"),
         (["--mca", "zyro", "--budget", "3", "--scale", "7"], "scale"),
         (["--mca", "zyro", "--budget", "3", "--workers", "0"], "--workers"),

@@ -304,5 +304,5 @@ def load_tuning_preset(mca: str, name: str = "default") -> TuningPreset:
             return parse_tuning_preset(spec, str(key), file[key])
     if str(name).lower() in GENERATED:
         return GENERATED[str(name).lower()](spec)
-    raise TuningPresetError(f"preset: unknown tuning preset {name!r} for {spec.name}; "
+    raise TuningPresetError(f"unknown tuning preset {name!r} for {spec.name}; "
                             f"known: {tuning_preset_names(spec.name)}")

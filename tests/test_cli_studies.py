@@ -1,0 +1,77 @@
+"""`mcatune studies list|show|export` on a stored study: JSON that parses, CSV per trial, the best ride."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import pytest
+
+from service.cli import main
+from studies.store import Store
+
+
+@pytest.fixture(scope="module")
+def stored(tmp_path_factory):
+    """One finished 6-trial study in its own SQLite file (the CLI's --db)."""
+    db = f"sqlite:///{tmp_path_factory.mktemp('studies') / 's.db'}"
+    code = main(["tune", "--mca", "clrn", "--preset", "AT2", "--budget", "6", "--seed", "4",
+                 "--backend", "sequential", "--no-progress", "--json", "--db", db])
+    assert code == 0
+    [study] = Store(db).list_studies()
+    return db, study["id"]
+
+
+def studies(capsys, stored, *argv):
+    db, sid = stored
+    argv = [sid if a == "ID" else a for a in argv]
+    capsys.readouterr()
+    code = main(["studies", *argv, "--db", db])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_list_and_show_json_parse_with_timestamps(capsys, stored):
+    code, out, _ = studies(capsys, stored, "list", "--json")
+    assert code == 0
+    [row] = json.loads(out)
+    assert row["mca"] == "CLRN" and row["status"] == "done" and row["n_trials"] == 6
+    assert row["created_at"].startswith("20") and "T" in row["created_at"]  # ISO 8601 text
+    code, out, _ = studies(capsys, stored, "show", row["id"][:8], "--json")
+    assert code == 0
+    shown = json.loads(out)
+    assert shown["study"]["id"] == row["id"] and shown["study"]["updated_at"] >= row["created_at"]
+    assert shown["best"]["cost"] == pytest.approx(row["best_cost"])
+
+
+def test_export_json_and_csv_hold_every_trial(capsys, stored, tmp_path):
+    code, out, _ = studies(capsys, stored, "export", "ID", "--format", "json")
+    assert code == 0
+    data = json.loads(out)
+    assert [t["number"] for t in data["trials"]] == list(range(6))
+    assert data["study"]["preset"] == "AT2" and all(isinstance(t["created_at"], str) for t in data["trials"])
+    target = tmp_path / "trials.csv"
+    code, out, _ = studies(capsys, stored, "export", "ID", "--out", str(target))
+    assert code == 0 and out == ""
+    rows = list(csv.DictReader(io.StringIO(target.read_text())))
+    assert [int(r["number"]) for r in rows] == list(range(6))
+    assert {"param.hp_omega_n", "cost", "MF", "k_S", "status"} <= set(rows[0])
+    by_number = {t["number"]: t for t in data["trials"]}
+    assert all(float(r["cost"]) == pytest.approx(by_number[int(r["number"])]["cost"]) for r in rows)
+
+
+def test_export_best_ride_writes_the_rsi_csv(capsys, stored, tmp_path):
+    ride = tmp_path / "best.csv"
+    code, _, _ = studies(capsys, stored, "export", "ID", "--best-ride", str(ride),
+                         "--out", str(tmp_path / "t.csv"))
+    assert code == 0
+    lines = ride.read_text().splitlines()
+    assert lines[0] == "t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],psi_E[rad]"
+    times = [float(line.split(",")[0]) for line in lines[1:]]
+    assert len(times) > 100 and times[1] == pytest.approx(0.012)  # the default RSI cycle
+
+
+def test_unknown_study_exits_2(capsys, stored):
+    code, out, err = studies(capsys, stored, "show", "nope")
+    assert code == 2 and out == "" and "unknown study 'nope'" in err
