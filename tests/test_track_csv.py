@@ -84,7 +84,7 @@ def test_matching_ts_is_accepted_without_resampling(tmp_path):
 
 
 def test_limits_are_overridable(tmp_path):
-    path = csv_file(tmp_path, "t[s],f_y[m/s^2]\n0,31\n0.0125,0\n")
+    path = csv_file(tmp_path, "t[s],f_y[m/s^2]\n0,31\n0.0125,0\n0.025,0\n")
     with pytest.raises(TrackCSVError):
         read_track_csv(path)
     assert read_track_csv(path, limits=CSVTrackLimits(max_abs_f_y=50.0)).f_y[0] == 31.0
@@ -109,15 +109,17 @@ BAD = {
                            "unknown unit"),
     "no unit": ("t[s],f_y\n0,0\n0.0125,0\n", None, "f_y", "name[unit]"),
     "unparsable": (HEADER + "0,0,0\n0.0125,0,0\n0.025,abc,0\n", 3, "f_y", "not a number: 'abc'"),
-    "nan": (HEADER + "0,0,0\n0.0125,0,nan\n0.025,0,0\n", 2, "omega_x", "not finite"),
+    "nan": (HEADER + "0,0,0\n0.0125,0,nan\n0.025,0,0\n", 2, "omega_x", "value nan is not finite"),
     "inf": (HEADER + "0,inf,0\n0.0125,0,0\n", 1, "f_y", "not finite"),
     "missing cell": (HEADER + "0,0,0\n0.0125,0\n0.025,0,0\n", 2, "omega_x", "2 cells"),
-    "non-monotonic": (HEADER + "0,0,0\n0.0125,0,0\n0.025,0,0\n0.0125,0,0\n", 4, "t", "not strictly"),
+    "non-monotonic": (HEADER + "0,0,0\n0.0125,0,0\n0.025,0,0\n0.0125,0,0\n", 4, "t",
+                      "not strictly increasing: 0.0125 after 0.025"),
     "repeated time": (HEADER + "0,0,0\n0.0125,0,0\n0.0125,0,0\n0.025,0,0\n", 3, "t", "not strictly"),
     "gap": (HEADER + "0,0,0\n0.0125,0,0\n0.025,0,0\n0.05,0,0\n0.0625,0,0\n", 4, "t", "gap in time"),
     "jitter": (HEADER + "0,0,0\n0.0125,0,0\n0.0251,0,0\n0.0375,0,0\n0.05,0,0\n", 3, "t", "non-uniform time"),
-    "one row": (HEADER + "0,0,0\n", 1, "t", "at least 2 samples"),
-    "no rows": (HEADER, None, "t", "at least 2 samples"),
+    "one row": (HEADER + "0,0,0\n", 1, "t", "at least 3 samples"),
+    "two rows": (HEADER + "0,0,0\n0.0125,0,0\n", 2, "t", "at least 3 samples"),
+    "no rows": (HEADER, None, "t", "at least 3 samples"),
     "absurd f_y": (HEADER + "0,0,0\n0.0125,-30.5,0\n", 2, "f_y", "absurd value"),
     "absurd f_y in g": ("t[s],f_y[g]\n0,0\n0.0125,0\n0.025,3.1\n", 3, "f_y", "absurd value"),
     "absurd omega_x": (HEADER + "0,0,7.0\n0.0125,0,0\n", 1, "omega_x", "absurd value"),
@@ -152,9 +154,10 @@ def test_error_line_numbers_count_skipped_lines(tmp_path):
 
 
 def test_absurd_bound_is_inclusive_at_30(tmp_path):
-    tr = read_track_csv(csv_file(tmp_path, HEADER + "0,30,0\n0.0125,-30,0\n"))
-    assert np.allclose(tr.f_y, [30, -30])
-    assert read_track_csv(csv_file(tmp_path, "t[s],f_y[g]\n0,3.0\n0.0125,0\n")).f_y[0] == pytest.approx(29.43)
+    tr = read_track_csv(csv_file(tmp_path, HEADER + "0,30,0\n0.0125,-30,0\n0.025,0,0\n"))
+    assert np.allclose(tr.f_y, [30, -30, 0])
+    in_g = "t[s],f_y[g]\n0,3.0\n0.0125,0\n0.025,0\n"
+    assert read_track_csv(csv_file(tmp_path, in_g)).f_y[0] == pytest.approx(29.43)
 
 
 def test_tiny_time_rounding_is_tolerated(tmp_path):

@@ -81,6 +81,7 @@ UNITS = MappingProxyType({
 """Accepted units per canonical column -> factor to SI."""
 
 REQUIRED = ("t", "f_y")
+MIN_SAMPLES = 3  # the plant's second-order derivatives (np.gradient, edge_order=2) need 3 samples
 
 _HEADER_CELL = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*\[\s*([^\]]*?)\s*\]\s*$")
 
@@ -159,7 +160,7 @@ def _check_values(data: np.ndarray, lines: np.ndarray, columns: list[_Column], l
     bad = np.argwhere(~np.isfinite(data))
     if bad.size:
         i, j = bad[0]
-        raise TrackCSVError(f"value {data[i, j]!r} is not finite (NaN/inf)", row=int(i) + 1,
+        raise TrackCSVError(f"value {float(data[i, j])!r} is not finite (NaN/inf)", row=int(i) + 1,
                             line=int(lines[i]), column=columns[j].name, source=source)
     bounds = {"f_y": (limits.max_abs_f_y, "m/s^2"), "omega_x": (limits.max_abs_omega_x, "rad/s")}
     for j, col in enumerate(columns):
@@ -169,7 +170,8 @@ def _check_values(data: np.ndarray, lines: np.ndarray, columns: list[_Column], l
         over = np.flatnonzero(np.abs(data[:, j] * col.factor) > bound)
         if over.size:
             i = over[0]
-            raise TrackCSVError(f"absurd value {data[i, j]!r} [{col.unit}] = {data[i, j] * col.factor:.6g} "
+            value = float(data[i, j])
+            raise TrackCSVError(f"absurd value {value!r} [{col.unit}] = {value * col.factor:.6g} "
                                 f"{unit}, beyond the plausibility bound |{col.canonical}| <= {bound:.6g} "
                                 f"{unit} (CSVTrackLimits)", row=int(i) + 1, line=int(lines[i]),
                                 column=col.name, source=source)
@@ -181,16 +183,16 @@ def _check_time(t: np.ndarray, lines: np.ndarray, column: str, rtol: float, sour
     back = np.flatnonzero(dt <= 0)
     if back.size:
         i = back[0] + 1
-        raise TrackCSVError(f"time is not strictly increasing: {t[i]!r} after {t[i - 1]!r}", row=int(i) + 1,
-                            line=int(lines[i]), column=column, source=source)
+        raise TrackCSVError(f"time is not strictly increasing: {float(t[i])!r} after {float(t[i - 1])!r}",
+                            row=int(i) + 1, line=int(lines[i]), column=column, source=source)
     step = float(np.median(dt))
     off = np.flatnonzero(np.abs(dt - step) > rtol * step)
     if off.size:
         i = off[0] + 1
         kind = "gap in time" if dt[i - 1] > 1.5 * step else "non-uniform time"
-        raise TrackCSVError(f"{kind}: step {dt[i - 1]!r} s from the previous row, median step {step!r} s "
-                            f"(relative tolerance {rtol:g})", row=int(i) + 1, line=int(lines[i]),
-                            column=column, source=source)
+        raise TrackCSVError(f"{kind}: step {float(dt[i - 1])!r} s from the previous row, "
+                            f"median step {step!r} s (relative tolerance {rtol:g})",
+                            row=int(i) + 1, line=int(lines[i]), column=column, source=source)
     return float((t[-1] - t[0]) / (t.size - 1))
 
 
@@ -218,13 +220,14 @@ def read_track_csv(path_or_text: str | os.PathLike, *, Ts: float | None = None, 
     rows = numbered[1:]
     index = {c.canonical: j for j, c in enumerate(columns)}
     t_name = columns[index["t"]].name
-    if len(rows) < 2:
-        raise TrackCSVError(f"{len(rows)} data row(s): a track needs at least 2 samples",
-                            row=len(rows) or None, line=rows[-1][0] if rows else header_line,
-                            column=t_name, source=source)
     data = _parse_rows(rows, columns, source)
     lines = np.array([line for line, _ in rows])
     _check_values(data, lines, columns, limits, source)
+    if len(rows) < MIN_SAMPLES:
+        raise TrackCSVError(f"{len(rows)} data row(s): a track needs at least {MIN_SAMPLES} samples "
+                            "(the plant differentiates to second order)",
+                            row=len(rows) or None, line=rows[-1][0] if rows else header_line,
+                            column=t_name, source=source)
     si = data * np.array([c.factor for c in columns])
     t = si[:, index["t"]]
     file_Ts = _check_time(t, lines, t_name, limits.time_rtol, source)
@@ -247,9 +250,9 @@ def read_track_csv(path_or_text: str | os.PathLike, *, Ts: float | None = None, 
             raise TrackCSVError(f"file sample time {file_Ts!r} s differs from the requested Ts = {Ts!r} s; "
                                 "pass resample=True to interpolate explicitly", column=t_name, source=source)
         n_new = int(np.floor((t[-1] - t[0]) / Ts * (1 + 1e-12))) + 1
-        if n_new < 2:
+        if n_new < MIN_SAMPLES:
             raise TrackCSVError(f"resampling to Ts = {Ts!r} s leaves {n_new} sample(s) over "
-                                f"{t[-1] - t[0]!r} s", column=t_name, source=source)
+                                f"{float(t[-1] - t[0])!r} s", column=t_name, source=source)
         t_new = t[0] + np.arange(n_new) * Ts
         f_y, omega_x = np.interp(t_new, t, f_y), np.interp(t_new, t, omega_x)
         assumptions.append(f"resampled explicitly from Ts = {file_Ts:.10g} s ({t.size} samples) to "
