@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 from service import formatting
-from service.cli_common import InputError, dump_json
+from service.cli_common import InputError, Interrupted, dump_json
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -82,11 +85,35 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+@contextmanager
+def _sigterm_as_interrupt(enabled: bool) -> Iterator[None]:
+    """SIGTERM (``kill``, a service manager stopping a worker) stops a run like Ctrl-C does."""
+    if not enabled or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with _sigterm_as_interrupt(args.command != "serve"):  # uvicorn handles its own signals
+            return int(args.func(args) or 0)
+    except Interrupted as exc:
+        print(f"mcatune: interrupted: {exc}", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print("mcatune: interrupted", file=sys.stderr)
+        return 130
     except (InputError, ValueError, FileNotFoundError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         print(f"mcatune: error: {msg}", file=sys.stderr)

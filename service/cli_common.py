@@ -13,6 +13,10 @@ class InputError(ValueError):
     """A user-input problem reported as one line with exit code 2."""
 
 
+class Interrupted(Exception):
+    """Ctrl-C (or SIGTERM) stopped a study run; reported as one line with exit code 130."""
+
+
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}

@@ -16,7 +16,7 @@ import time
 from typing import Any
 
 from service import formatting
-from service.cli_common import InputError, dump_json
+from service.cli_common import InputError, Interrupted, dump_json
 from studies.schema import PENALTY_COLUMNS
 
 STATUS_EXIT = {"done": 0, "cancelled": 3, "failed": 1, "lost": 4}
@@ -92,6 +92,9 @@ def _run(store, study_id: str, args: argparse.Namespace, backend, desc: str) -> 
         bar.update(study["n_trials"])
     try:
         return run_study(store, study_id, backend=backend, progress=progress)
+    except KeyboardInterrupt:
+        raise Interrupted(f"study {study_id} stopped after {store.n_trials(study_id)} trials and marked "
+                          f"cancelled; continue it with: mcatune studies resume {study_id[:8]}") from None
     finally:
         if bar is not None:
             bar.close()
@@ -197,7 +200,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     with _backend(args) as backend:
         for c, sid in zip(configs, ids, strict=True):
-            outcome = _run(store, sid, args, backend, f"{c.mca} k={c.scale:g}")
+            try:
+                outcome = _run(store, sid, args, backend, f"{c.mca} k={c.scale:g}")
+            except Interrupted as exc:
+                left = len(ids) - len(statuses) - 1
+                raise Interrupted(f"{exc}; {left} more studies of sweep {sweep_id[:8]} stay queued "
+                                  "('mcatune worker --once' runs them)" if left else str(exc)) from None
             statuses.append(outcome.status)
     wall = time.perf_counter() - t0
     table = _table_payload(store, sweep_id)
@@ -399,8 +407,14 @@ def cmd_worker(args: argparse.Namespace) -> int:
                     break
                 time.sleep(args.poll)
                 continue
-            outcome = run_study(store, sid, backend=backend, owner=owner, leased=True,
-                                lease_ttl_s=args.lease_ttl or DEFAULT_LEASE_TTL_S)
+            try:
+                outcome = run_study(store, sid, backend=backend, owner=owner, leased=True,
+                                    lease_ttl_s=args.lease_ttl or DEFAULT_LEASE_TTL_S, on_interrupt="requeue")
+            except KeyboardInterrupt:
+                print(json.dumps({"worker": owner, "study_id": sid, "status": "released",
+                                  "trials": store.n_trials(sid)}), flush=True)
+                raise Interrupted(f"worker {owner} stopped; study {sid} is back in the queue after "
+                                  f"{store.n_trials(sid)} trials") from None
             done += 1
             print(json.dumps({"worker": owner, "study_id": sid, "status": outcome.status,
                               "trials": outcome.trials}), flush=True)

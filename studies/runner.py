@@ -7,6 +7,10 @@ study resumes from its last checkpoint: the sampler is restored exactly, so no t
 lost or duplicated and a seeded study yields the same trials as an uninterrupted one.
 Cancel: the flag is checked after each batch — the runner stops asking, the in-flight
 batch is finished and stored, and the study is marked ``cancelled``.
+Interrupt (Ctrl-C, or SIGTERM where the CLI maps it to one): the batch in flight is dropped
+(a batch is stored whole or not at all) and the study keeps its last checkpoint; it is
+marked ``cancelled`` (``on_interrupt="cancel"``, an interactive run) or handed back to the
+queue at once (``"requeue"``, a worker being stopped); either way a resume is exact.
 """
 
 from __future__ import annotations
@@ -95,10 +99,28 @@ def _best_ride(problem: TuningProblem, params: Mapping[str, Any],
             "ee_pose_columns": list(m.EE_POSE_COLUMNS)}
 
 
+def _stop_interrupted(store: Store, study_id: str, owner: str, on_interrupt: str) -> None:
+    try:
+        if on_interrupt == "requeue":
+            store.release_job(study_id, owner)
+        else:
+            store.finish_job(study_id, owner, "cancelled",
+                             f"interrupted after {store.n_trials(study_id)} trials; a resume continues it")
+    except LeaseLost:
+        pass  # another worker holds it already: nothing of ours to release
+
+
 def run_study(store: Store, study_id: str, *, backend: Backend | None = None, owner: str | None = None,
               lease_ttl_s: float = DEFAULT_LEASE_TTL_S,
-              progress: Callable[[TuneProgress], None] | None = None, leased: bool = False) -> RunOutcome:
-    """Lease (unless ``leased``), resume from the last checkpoint, run to the budget, store the best ride."""
+              progress: Callable[[TuneProgress], None] | None = None, leased: bool = False,
+              on_interrupt: str = "cancel") -> RunOutcome:
+    """Lease (unless ``leased``), resume from the last checkpoint, run to the budget, store the best ride.
+
+    A ``KeyboardInterrupt`` during the run marks the study ``cancelled`` (``on_interrupt="cancel"``)
+    or puts it back in the queue (``"requeue"``) and is then re-raised.
+    """
+    if on_interrupt not in ("cancel", "requeue"):
+        raise ValueError(f"on_interrupt: 'cancel' or 'requeue', got {on_interrupt!r}")
     owner = owner or worker_id()
     if not leased and store.lease_job(owner, lease_ttl_s, study_id=study_id) != study_id:
         raw = store.get_study(study_id)
@@ -145,6 +167,9 @@ def run_study(store: Store, study_id: str, *, backend: Backend | None = None, ow
     except StudyCancelled:
         store.finish_job(study_id, owner, "cancelled")
         return RunOutcome(study_id, "cancelled", store.n_trials(study_id))
+    except KeyboardInterrupt:
+        _stop_interrupted(store, study_id, owner, on_interrupt)
+        raise
     except LeaseLost as exc:
         return RunOutcome(study_id, "lost", store.n_trials(study_id), str(exc))
     except Exception as exc:  # noqa: BLE001 - the study fails, the worker goes on

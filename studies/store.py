@@ -324,6 +324,23 @@ class Store:
             return bool(conn.execute(select(job.c.cancel_requested)
                                      .where(job.c.study_id == study_id)).scalar_one())
 
+    def release_job(self, study_id: str, owner: str) -> bool:
+        """Give a leased job back to the queue at once (a worker that is stopped, not crashed).
+
+        Only while ``owner`` still holds the lease; returns whether it did.  Another worker
+        then takes the study without waiting for the lease to expire and resumes it from
+        its last checkpoint.
+        """
+        t = now()
+        with self.transaction() as conn:
+            released = conn.execute(update(job).where(
+                job.c.study_id == study_id, job.c.lease_owner == owner, job.c.state == "leased").values(
+                state="queued", lease_owner=None, lease_expires_at=None, updated_at=t)).rowcount
+            if released:
+                conn.execute(update(study).where(study.c.id == study_id, study.c.status == "running")
+                             .values(status="queued", updated_at=t))
+        return bool(released)
+
     def requeue(self, study_id: str) -> None:
         """Put a stopped (crashed, failed or interrupted) study back in the queue."""
         t = now()

@@ -30,9 +30,9 @@ def trial_key(store: Store, sid: str) -> list[tuple]:
             for t in store.trials(sid)]
 
 
-def reference(db_url: str) -> tuple[Store, str]:
+def reference(db_url: str, **override) -> tuple[Store, str]:
     store = Store(db_url)
-    cfg = StudyConfig.from_mapping(CONFIG)
+    cfg = StudyConfig.from_mapping({**CONFIG, **override})
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     assert run_study(store, sid).status == "done"
     return store, sid
@@ -109,6 +109,69 @@ def test_cancel_stops_a_running_study(db_url):
     s = store.get_study(sid)
     assert s["status"] == "cancelled" and 0 < s["n_trials"] < 400 and s["n_trials"] % 4 == 0
     assert proc.returncode == 3
+
+
+def interactive_sigint() -> None:
+    """SIGINT as an interactive shell leaves it for a foreground job (a test runner started in the
+    background inherits it ignored, and so would the CLI: then Ctrl-C would do nothing)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def wait_for_trials(store: Store, at_least: int, exclude: set[str] = frozenset(),
+                    timeout: float = 120) -> str:
+    """Id of the first study not in ``exclude`` once it has stored ``at_least`` trials."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        rows = [s for s in store.list_studies() if s["id"] not in exclude and s["n_trials"] >= at_least]
+        if rows:
+            return rows[0]["id"]
+        time.sleep(0.02)
+    raise AssertionError(f"no study reached {at_least} trials in {timeout} s")
+
+
+def test_ctrl_c_marks_the_study_cancelled_and_resume_is_exact(db_url):
+    """Ctrl-C in a terminal signals the whole process group, the pool workers included: the CLI
+    exits 130 with one line saying how to continue, no traceback, and whole batches only."""
+    ref_store, ref_sid = reference(db_url, budget=120)
+    expected = trial_key(ref_store, ref_sid)
+    store = Store(db_url)
+    proc = cli("tune", "--mca", "zyro", "--preset", "AT2", "--budget", "120", "--seed", "7",
+               "--batch-size", "4", "--backend", "process", "--workers", "2", "--no-progress",
+               db=db_url, start_new_session=True, preexec_fn=interactive_sigint)
+    sid = wait_for_trials(store, 8, exclude={ref_sid})
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and f"mcatune studies resume {sid[:8]}" in err
+    s = store.get_study(sid)
+    assert s["status"] == "cancelled" and "interrupted after" in s["error"]
+    assert 8 <= s["n_trials"] < 120 and s["n_trials"] % 4 == 0
+    assert store.get_study(sid)["job"]["state"] == "finished"  # no worker takes it by itself
+    resumed = cli("studies", "resume", sid, "--backend", "sequential", "--no-progress", db=db_url)
+    _, err = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, err
+    assert trial_key(store, sid) == expected
+
+
+def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
+    ref_store, ref_sid = reference(db_url, budget=120)
+    expected = trial_key(ref_store, ref_sid)
+    store = Store(db_url)
+    cfg = StudyConfig.from_mapping({**CONFIG, "budget": 120})
+    sid = store.create_study(cfg.store_fields(), cfg.as_dict())
+    proc = cli("worker", "--once", "--backend", "sequential", "--name", "w1", db=db_url)
+    wait_for_trials(store, 4, exclude={ref_sid})
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    line = json.loads(out.splitlines()[-1])
+    assert line["status"] == "released" and line["study_id"] == sid and line["trials"] % 4 == 0
+    assert "back in the queue" in err and "Traceback" not in err
+    s = store.get_study(sid)
+    assert s["status"] == "queued" and s["job"]["state"] == "queued" and 4 <= s["n_trials"] < 120
+    assert store.lease_job("w2", 60) == sid  # no lease to wait out
+    assert run_study(store, sid, owner="w2", leased=True).status == "done"
+    assert trial_key(store, sid) == expected
 
 
 @pytest.mark.parametrize("field,value,needle", [

@@ -18,9 +18,11 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 from abc import ABC, abstractmethod
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from typing import Any
 
 from tuner.cost import Evaluation, TuningProblem, evaluate, failed_evaluation
@@ -115,6 +117,26 @@ class SequentialBackend(Backend):
             return _failed_chunk(params_list, exc)
 
 
+def _ignore_interrupts() -> None:
+    """Pool-worker initializer: ignore Ctrl-C (the terminal sends it to the whole process group;
+    the parent stops the run), then let through the SIGINT blocked since the spawn."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+@contextmanager
+def _spawn_ignoring_interrupts() -> Iterator[None]:
+    """Spawn workers with SIGINT blocked, so a Ctrl-C during their start-up, before the
+    initializer runs, stays pending and is then discarded instead of printing a traceback in
+    every worker (the signal mask survives exec; multiprocessing's resource tracker starts the
+    same way).  In this process the signal is only deferred, never lost."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 class ProcessPoolBackend(Backend):
     """A local ``concurrent.futures.ProcessPoolExecutor`` of ``workers`` processes.
 
@@ -142,7 +164,8 @@ class ProcessPoolBackend(Backend):
                 ctx = multiprocessing.get_context(self.start_method)
             except ValueError as exc:
                 raise BackendError(f"start_method: {exc}") from None
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
+                                             initializer=_ignore_interrupts)
         return self._pool
 
     def map(self, problem: TuningProblem, params_list: Sequence[Mapping[str, Any]]) -> list[Evaluation]:
@@ -151,7 +174,8 @@ class ProcessPoolBackend(Backend):
             return []
         chunks = chunked(params_list, chunk_size(len(params_list), self.workers, self.chunks_per_worker))
         pool = self._executor()
-        futures = [pool.submit(evaluate_chunk, problem, c, self.blas_threads) for c in chunks]
+        with _spawn_ignoring_interrupts():  # submit() spawns the workers it needs ("spawn" start method)
+            futures = [pool.submit(evaluate_chunk, problem, c, self.blas_threads) for c in chunks]
         out: list[Evaluation] = []
         broken = False
         for chunk, fut in zip(chunks, futures, strict=True):
