@@ -341,6 +341,23 @@ class Store:
                              .values(status="queued", updated_at=t))
         return bool(released)
 
+    def resume_stopped(self, study_id: str) -> str:
+        """Queue a cancelled or failed study again (it resumes from its checkpoint); returns the
+        status it had.  Any other status is left alone: queued/running ones are in hand, a done
+        one has nothing left to do."""
+        t = now()
+        with self.transaction() as conn:
+            row = conn.execute(select(study.c.status).where(study.c.id == study_id)).first()
+            if row is None:
+                raise StoreError(f"unknown study {study_id!r}")
+            if row.status in ("cancelled", "failed"):
+                conn.execute(update(job).where(job.c.study_id == study_id).values(
+                    state="queued", lease_owner=None, lease_expires_at=None, cancel_requested=False,
+                    updated_at=t))
+                conn.execute(update(study).where(study.c.id == study_id).values(
+                    status="queued", error=None, updated_at=t))
+            return row.status
+
     def requeue(self, study_id: str) -> None:
         """Put a stopped (crashed, failed or interrupted) study back in the queue."""
         t = now()

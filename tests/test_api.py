@@ -162,7 +162,7 @@ def test_undecodable_body_is_400_naming_the_body(client):
 
 # -- security -------------------------------------------------------------------------------------
 @pytest.mark.parametrize("path", ["/api/studies", "/api/sweeps", "/api/simulate",
-                                  "/api/studies/x/cancel"])
+                                  "/api/studies/x/cancel", "/api/studies/x/resume"])
 def test_every_write_needs_the_token(client, path):
     assert client.post(path, json={}).status_code == 401
     r = client.post(path, json={}, headers={"Authorization": "Bearer not-the-token-at-all"})
@@ -320,6 +320,32 @@ def test_cancel_queued_then_idempotent(client):
     assert r == {"id": sid, "status": "cancelled", "cancel_requested": True}
     assert client.post(f"/api/studies/{sid}/cancel", headers=AUTH).json()["status"] == "cancelled"
     assert "event: cancelled" in client.get(f"/api/studies/{sid}/events").text
+
+
+def test_resume_a_cancelled_study_continues_it_exactly(client):
+    store = client.app.state.store
+    ref = study(client, budget=8, batch_size=2).json()["id"]
+    _run_here(client, ref)
+    sid = study(client, budget=8, batch_size=2).json()["id"]
+    assert client.post(f"/api/studies/{sid}/resume", headers=AUTH).status_code == 409  # queued: in hand
+    from studies.runner import run_study
+
+    def stop_half_way(p):
+        if p.done >= 4:
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        run_study(store, sid, progress=stop_half_way)
+    s = client.get(f"/api/studies/{sid}").json()
+    assert s["status"] == "cancelled" and s["n_trials"] == 4 and "interrupted" in s["error"]
+    r = client.post(f"/api/studies/{sid}/resume", headers=AUTH)
+    assert r.status_code == 202 and r.json() == {"id": sid, "status": "queued"}
+    assert client.get(f"/api/studies/{sid}").json()["error"] is None
+    _run_here(client, sid)
+    key = [(t["number"], t["params"], t["cost"]) for t in store.trials(sid)]
+    assert key == [(t["number"], t["params"], t["cost"]) for t in store.trials(ref)]
+    r = client.post(f"/api/studies/{sid}/resume", headers=AUTH)
+    assert r.status_code == 409 and r.json()["message"].startswith("study_id:") and "is done" in r.text
+    assert client.post("/api/studies/nope/resume", headers=AUTH).status_code == 404
 
 
 def test_sweep_queues_one_study_per_cell_and_table(client):

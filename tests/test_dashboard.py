@@ -425,6 +425,33 @@ def test_form_submits_a_study_that_reaches_done(live):
     page.close()
 
 
+def test_jobs_page_cancels_a_running_study_and_resumes_it_to_done(live):
+    """The row's button follows the status: Cancel while queued/running, Resume once cancelled; the
+    resumed study is taken by the worker and continues from its checkpoint to the full budget."""
+    server = live["server"]
+    r = server.http.post("/api/studies", json={"mca": "CLRN", "preset": "AT2", "budget": 400, "seed": 5})
+    sid = r.json()["id"]
+    page, errors = _page(live)
+    page.goto(f"{server.base}/dashboard/jobs.html")
+    page.fill("#f-token", TOKEN)
+    row = f"tr[data-study-id='{sid}']"
+    page.wait_for_selector(f"{row} .status[data-status='running']", timeout=60_000)
+    page.click(f"{row} button:text('Cancel')")
+    page.wait_for_selector(f"{row} .status[data-status='cancelled']", timeout=60_000)
+    stopped = server.http.get(f"/api/studies/{sid}").json()
+    assert stopped["status"] == "cancelled" and 0 < stopped["n_trials"] < 400
+    page.click(f"{row} button:text('Resume')")
+    page.wait_for_selector(f"{row} .status[data-status='done']", timeout=120_000)
+    done = server.http.get(f"/api/studies/{sid}").json()
+    assert done["n_trials"] == 400 and done["job"]["attempts"] == 2
+    numbers = [t["number"] for t in server.http.get(f"/api/studies/{sid}/trials",
+                                                    params={"limit": 500}).json()["trials"]]
+    assert numbers == list(range(400))  # none lost, none twice
+    assert page.locator(f"{row} button").count() == 0
+    assert errors == []
+    page.close()
+
+
 def test_study_page_analysis_plots_and_rating_form(live):
     """Issue 9: the Analysis section plots Bode and Sinacori of a linear study; the rating form stores
     a mark through the API with the session token and lists it."""

@@ -1,5 +1,5 @@
 """Studies over HTTP (SPEC §8): submit (202, queued for a worker), list, inspect, page trials,
-fetch the best ride, cancel; sweeps (one queued study per MCA × scale cell); the MF table.
+fetch the best ride, cancel, resume; sweeps (one queued study per MCA × scale cell); the MF table.
 
 The API never optimises: ``POST /api/studies`` validates the body through ``StudyConfig``
 (whose errors name the field) and stores a queued job; ``mcatune worker`` processes lease it.
@@ -136,6 +136,21 @@ def router(settings: ApiSettings, models: ApiModels, store: Store, auth) -> APIR
             raise HTTPException(404, f"study_id: unknown study {study_id!r}") from None
         return JSONResponse({"id": study_id, "status": status,
                              "cancel_requested": status not in ("done", "failed")})
+
+    @r.post("/studies/{study_id}/resume", status_code=202, response_model=Queued,
+            dependencies=[Depends(auth)],
+            responses={**NOT_FOUND, 401: {"model": Problem}, 409: {"model": Problem}})
+    def resume(study_id: StudyId) -> Any:
+        """Queue a cancelled or failed study again: a worker continues it from its last checkpoint,
+        with the same trials a seeded uninterrupted run gives (409 for any other status)."""
+        try:
+            before = store.resume_stopped(study_id)
+        except StoreError:
+            raise HTTPException(404, f"study_id: unknown study {study_id!r}") from None
+        if before not in ("cancelled", "failed"):
+            raise HTTPException(409, f"study_id: study {study_id!r} is {before}; only a cancelled or "
+                                     "failed study can be resumed")
+        return JSONResponse({"id": study_id, "status": "queued"}, status_code=202)
 
     @r.get("/table")
     def table(sweep_id: Annotated[str | None, Query(max_length=64)] = None) -> Any:

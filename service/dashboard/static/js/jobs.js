@@ -1,4 +1,4 @@
-// Jobs page: every study with live progress (SSE for running ones), cancel, and the form that
+// Jobs page: every study with live progress (SSE for running ones), cancel, resume, and the form that
 // submits a study (POST /api/studies with the bearer token kept in sessionStorage).
 
 import { getJSON, listStudies, postJSON, token } from "./api.js";
@@ -111,6 +111,28 @@ async function cancel(id) {
   }
 }
 
+async function resume(id) {
+  try {
+    const res = await postJSON(`/api/studies/${encodeURIComponent(id)}/resume`);
+    upsert({ ...rows.get(id).summary, status: res.status, error: null });
+    render();
+    live?.watch(id).catch(() => {});
+  } catch (err) {
+    say(`resume ${shortId(id)}: ${err.message}`, true);
+  }
+}
+
+function actionCell(s, label) {
+  if (s.status === "cancelled" || s.status === "failed") {
+    return el("button", { type: "button", class: "secondary", "aria-label": `resume ${label}`,
+      title: "queue it again: a worker continues from the last checkpoint", onclick: () => resume(s.id) },
+    "Resume");
+  }
+  if (TERMINAL.includes(s.status)) return "";
+  return el("button", { type: "button", class: "secondary", "aria-label": `cancel ${label}`,
+    onclick: () => cancel(s.id) }, "Cancel");
+}
+
 function upsert(s) {
   const prev = rows.get(s.id)?.summary || {};
   const merged = { ...prev, ...s };
@@ -129,9 +151,7 @@ function upsert(s) {
     el("td", { class: "num" }, `${merged.n_trials}/${merged.budget} (${pct}%)`),
     el("td", { class: "num" }, el("span", { class: `swatch ${lvl.cls}` }, best.MF ?? "–")),
     el("td", { class: "num" }, fmt(best.cost)),
-    el("td", {}, TERMINAL.includes(merged.status) ? ""
-      : el("button", { type: "button", class: "secondary", "aria-label": `cancel ${label}`,
-        onclick: () => cancel(s.id) }, "Cancel")),
+    el("td", {}, actionCell(merged, label)),
   );
   rows.set(s.id, { summary: merged, tr });
 }

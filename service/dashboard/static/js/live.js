@@ -44,9 +44,9 @@ export class LiveJobs {
     return now;
   }
 
-  /** Treat a study the page created itself as unfinished until a poll or its stream says otherwise. */
+  /** Treat a study the page created or resumed as unfinished until a poll or its stream says otherwise. */
   watch(id) {
-    if (!this.known.has(id)) this.known.set(id, "queued");
+    this.known.set(id, "queued");
     return this.refresh();
   }
 
