@@ -26,6 +26,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
     from service.api import ApiSettings, SettingsError, create_app
     from service.api.security import TokenFileError, default_token_path, ensure_token_file
+    from studies.store import StoreUnavailable, display_url
 
     if not 0 < args.port < 65536:
         raise InputError(f"--port: must be in 1..65535, got {args.port}")
@@ -46,8 +47,11 @@ def cmd_serve(args: argparse.Namespace) -> int:
                                         max_body_bytes=args.max_body_bytes)
     except SettingsError as exc:
         raise InputError(str(exc)) from None
-    app = create_app(settings)
-    print(f"mcatune: serving {app.state.store.url} on http://{args.host}:{args.port} "
+    try:
+        app = create_app(settings)
+    except StoreUnavailable as exc:
+        raise InputError(f"--db: {exc}") from None
+    print(f"mcatune: serving {display_url(app.state.store.url)} on http://{args.host}:{args.port} "
           f"(docs at /docs)", file=sys.stderr, flush=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level,
                 limit_concurrency=args.limit_concurrency, access_log=args.access_log)

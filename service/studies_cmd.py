@@ -18,14 +18,18 @@ from typing import Any
 from service import formatting
 from service.cli_common import InputError, Interrupted, dump_json
 from studies.schema import PENALTY_COLUMNS
+from studies.store import display_url
 
 STATUS_EXIT = {"done": 0, "cancelled": 3, "failed": 1, "lost": 4}
 
 
 def _store(args: argparse.Namespace):
-    from studies.store import Store
+    from studies.store import Store, StoreUnavailable
 
-    return Store(args.db)
+    try:
+        return Store(args.db)
+    except StoreUnavailable as exc:
+        raise InputError(f"--db: {exc}") from None
 
 
 def _backend(args: argparse.Namespace):
@@ -153,10 +157,10 @@ def _report_study(store, sid: str, args: argparse.Namespace, wall: float | None,
                                  "penalties": {n: best[n] for n in PENALTY_COLUMNS}},
                         "evaluations": study["n_trials"], "budget": study["budget"], "wall_s": wall,
                         "sampler": study["sampler"], "sampler_options": options, "seed": study["seed"],
-                        "preset": study["preset"], "db": store.url})
+                        "preset": study["preset"], "db": display_url(store.url)})
         print(dump_json(payload))
     else:
-        print(f"study {sid} [{study['status']}] in {store.url}")
+        print(f"study {sid} [{study['status']}] in {display_url(store.url)}")
         settings = f" ({', '.join(f'{k}={v}' for k, v in options.items())})" if options else ""
         print(f"tuned {study['mca']} with preset {study['preset']}, sampler {study['sampler']}{settings}, "
               f"seed {study['seed']}")
@@ -341,8 +345,14 @@ def cmd_studies_resume(args: argparse.Namespace) -> int:
 def cmd_studies_cancel(args: argparse.Namespace) -> int:
     store = _store(args)
     sid = _find(store, args.id)
+    before = store.get_study(sid)["status"]
     status = store.request_cancel(sid)
-    print(f"study {sid}: {'cancelled' if status == 'cancelled' else f'cancel requested (now {status})'}")
+    if before in ("done", "failed", "cancelled"):
+        print(f"study {sid} is already {before}: nothing to cancel")
+    elif status == "cancelled":
+        print(f"study {sid}: cancelled")
+    else:
+        print(f"study {sid}: cancel requested; it stops after its current batch (now {status})")
     return 0
 
 

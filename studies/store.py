@@ -22,8 +22,8 @@ from contextlib import contextmanager
 from importlib import resources
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event, func, insert, select, update
-from sqlalchemy.engine import Connection
+from sqlalchemy import Engine, create_engine, event, exc, func, insert, select, update
+from sqlalchemy.engine import Connection, make_url
 
 from studies.schema import PENALTY_COLUMNS, STUDY_STATUSES, artifact, checkpoint, job, study, trial
 
@@ -39,6 +39,18 @@ class StoreError(RuntimeError):
 
 class LeaseLost(StoreError):
     """The job's lease is held by another worker now: this writer must stop."""
+
+
+class StoreUnavailable(StoreError):
+    """The database URL cannot be parsed, its driver is missing, or the server cannot be reached."""
+
+
+def display_url(url: str) -> str:
+    """The URL with its password masked, for messages and logs."""
+    try:
+        return make_url(url).render_as_string(hide_password=True)
+    except exc.ArgumentError:
+        return url
 
 
 def database_url(url: str | None = None) -> str:
@@ -87,9 +99,15 @@ class Store:
 
     def __init__(self, url: str | None = None, *, upgrade: bool = True):
         self.url = database_url(url)
-        self.engine = make_engine(self.url)
-        if upgrade:
-            self.upgrade()
+        try:
+            self.engine = make_engine(self.url)
+            if upgrade:
+                self.upgrade()
+        except (exc.ArgumentError, exc.NoSuchModuleError, exc.OperationalError, exc.InterfaceError,
+                ImportError) as err:
+            reason = str(getattr(err, "orig", None) or err).strip().splitlines()[0]
+            raise StoreUnavailable(f"cannot open the study database {display_url(self.url)}: "
+                                   f"{reason}") from None
 
     # -- schema ---------------------------------------------------------------------------
     def upgrade(self) -> None:

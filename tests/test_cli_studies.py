@@ -75,3 +75,23 @@ def test_export_best_ride_writes_the_rsi_csv(capsys, stored, tmp_path):
 def test_unknown_study_exits_2(capsys, stored):
     code, out, err = studies(capsys, stored, "show", "nope")
     assert code == 2 and out == "" and "unknown study 'nope'" in err
+
+
+def test_cancel_of_a_finished_study_says_so(capsys, stored):
+    code, out, _ = studies(capsys, stored, "cancel", "ID")
+    assert code == 0 and out.strip() == f"study {stored[1]} is already done: nothing to cancel"
+    code, out, _ = studies(capsys, stored, "show", "ID", "--json")
+    assert json.loads(out)["study"]["status"] == "done"
+
+
+@pytest.mark.parametrize(("url", "reason"), [
+    ("postgresql+psycopg://mcatune:s3cret@127.0.0.1:1/x", "Connection refused"),
+    ("no-such-url", "Could not parse"),
+    ("sqlite:////no/such/dir/x.db", "unable to open database file"),
+])
+def test_unusable_database_is_one_line_naming_db_without_the_password(capsys, url, reason):
+    code = main(["studies", "list", "--db", url])
+    out = capsys.readouterr()
+    assert code == 2 and out.out == ""
+    assert out.err.startswith("mcatune: error: --db: cannot open the study database ") and reason in out.err
+    assert "s3cret" not in out.err and "Traceback" not in out.err and len(out.err.splitlines()) == 1
