@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mcas.registry import get_mca
-from mcas.tracks import get_track
+from mcas.tracks import csv_snapshot, resolve_track
 from tuner.cost import CostWeights, TuningProblem
 from tuner.presets import load_tuning_preset
 from tuner.sampler import SamplerError
@@ -25,6 +25,8 @@ MAX_BUDGET = 1_000_000
 MAX_BATCH = 256
 MAX_SCALE = 1.5
 MAX_COUNT_SETTING = 1000
+MAX_TRACK_CSV_CHARS = 16 << 20
+"""A CSV track is stored with its study: 16 Mi characters (a 20-minute ride at 1 kHz) at most."""
 """Upper bound of the sampler settings that size memory or loops (particles, archive, population)."""
 _COUNT_SETTINGS = ("archive_size", "m_ini", "m_fin", "n_particles", "independent_steps", "min_good",
                    "crossover_retries", "local_search_max", "popsize")
@@ -67,6 +69,7 @@ class StudyConfig:
     preset: str = "default"
     scale: float | None = None
     track: str = "s-curve"
+    track_csv: str | None = None
     plant: str | None = None
     sampler: str = "mvmo"
     sampler_options: Mapping[str, Any] = field(default_factory=dict)
@@ -99,8 +102,18 @@ class StudyConfig:
             object.__setattr__(self, "scale", k)
         if not isinstance(self.track, str) or not self.track:
             raise StudyConfigError(f"track: expected a track name, got {self.track!r}")
+        if self.track_csv is not None and not isinstance(self.track_csv, str):
+            raise StudyConfigError(f"track_csv: expected CSV text, got {type(self.track_csv).__name__}")
         try:
-            get_track(self.track)
+            if self.track_csv is None:  # a CSV file is read now and kept with the study
+                object.__setattr__(self, "track_csv", csv_snapshot(self.track))
+        except OSError as exc:
+            raise StudyConfigError(f"track: {exc}") from None
+        if self.track_csv is not None and len(self.track_csv) > MAX_TRACK_CSV_CHARS:
+            raise StudyConfigError(f"track_csv: {len(self.track_csv)} characters; "
+                                   f"at most {MAX_TRACK_CSV_CHARS}")
+        try:
+            resolve_track(self.track, self.track_csv)
         except (ValueError, OSError) as exc:
             raise StudyConfigError(f"track: {exc}") from None
         if self.plant is not None:
@@ -173,7 +186,8 @@ class StudyConfig:
         try:
             from mcas.plant.profile import load_plant_profile
             plant = load_plant_profile(self.plant) if self.plant else None
-            return TuningProblem(mca=self.mca, space=space, track=self.track, plant=plant,
+            return TuningProblem(mca=self.mca, space=space, track=self.track, track_csv=self.track_csv,
+                                 plant=plant,
                                  criteria=preset.criteria,
                                  weights=weights, fixed=preset.fixed, scale=scale,
                                  base_preset=preset.base_preset, assumptions=preset.assumptions)

@@ -15,6 +15,7 @@ import pytest
 from studies.config import StudyConfig, StudyConfigError
 from studies.runner import run_study
 from studies.store import Store
+from tuner.cost import clear_context_cache
 
 CONFIG = {"mca": "zyro", "preset": "AT2", "budget": 48, "seed": 7, "batch_size": 4, "sampler": "mvmo"}
 
@@ -127,6 +128,33 @@ def wait_for_trials(store: Store, at_least: int, exclude: set[str] = frozenset()
             return rows[0]["id"]
         time.sleep(0.02)
     raise AssertionError(f"no study reached {at_least} trials in {timeout} s")
+
+
+def test_a_csv_track_is_stored_with_the_study_and_resume_needs_no_file(db_url, tmp_path):
+    """The CSV is read once, at creation: a resume after the file is gone gives the same trials."""
+    from mcas.tracks import get_track, write_track_csv
+
+    path = tmp_path / "ride.csv"
+    write_track_csv(get_track("lane-change"), path)
+    ref_store, ref_sid = reference(db_url, track=str(path), budget=16)
+    store = Store(db_url)
+    cfg = StudyConfig.from_mapping({**CONFIG, "track": str(path), "budget": 16})
+    sid = store.create_study(cfg.store_fields(), cfg.as_dict())
+    assert store.get_study(sid)["config"]["track_csv"] == path.read_text()
+
+    def stop_after_two_batches(p):
+        if p.done >= 8:
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        run_study(store, sid, progress=stop_after_two_batches)
+    path.unlink()
+    clear_context_cache()  # nothing this process resolved before may help
+    assert store.get_study(sid)["status"] == "cancelled" and store.n_trials(sid) == 8
+    store.requeue(sid)
+    assert run_study(store, sid).status == "done"
+    assert trial_key(store, sid) == trial_key(ref_store, ref_sid)
+    ride = store.get_artifact(sid, "best_ride")
+    assert ride["series"]["t"][-1] == pytest.approx(get_track("lane-change").t[-1])
 
 
 def test_ctrl_c_marks_the_study_cancelled_and_resume_is_exact(db_url):

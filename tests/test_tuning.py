@@ -12,6 +12,7 @@ from tuner.cost import (
     CostWeights,
     TuningProblem,
     TuningProblemError,
+    clear_context_cache,
     evaluate,
     weighted_cost,
 )
@@ -93,9 +94,32 @@ def test_failing_parameter_becomes_failed_evaluation_with_reason():
     assert math.isnan(ev.cost) and ev.MF is None
 
 
-def test_missing_track_fails_without_raising():
-    ev = evaluate(TuningProblem("zyro", ZYRO_SPACE, track="no-such-track.csv"), {"q2": 0.05, "r2": 69.0})
-    assert ev.status == "failed" and "no-such-track.csv" in ev.error
+def test_missing_track_file_is_named_when_the_problem_is_built():
+    with pytest.raises(TuningProblemError, match="track: .*no-such-track.csv"):
+        TuningProblem("zyro", ZYRO_SPACE, track="no-such-track.csv")
+
+
+def test_a_bad_track_snapshot_fails_the_evaluation_without_raising():
+    problem = TuningProblem("zyro", ZYRO_SPACE, track="ride.csv", track_csv="t[s],f_y[m/s^2]\n0,0\n")
+    ev = evaluate(problem, {"q2": 0.05, "r2": 69.0})
+    assert ev.status == "failed" and "at least 3 samples" in ev.error
+
+
+def test_a_csv_track_is_read_once_into_the_problem(tmp_path):
+    """Workers (and a resume) use the snapshot: deleting or editing the file changes nothing."""
+    from mcas.tracks import get_track, write_track_csv
+
+    path = tmp_path / "ride.csv"
+    write_track_csv(get_track("lane-change"), path)
+    problem = TuningProblem("zyro", ZYRO_SPACE, track=str(path))
+    assert problem.track_csv == path.read_text()
+    params = {"q2": 0.05, "r2": 69.0}
+    first = evaluate(problem, params)
+    path.write_text("t[s],f_y[m/s^2]\n0,0\n")
+    clear_context_cache()
+    again = evaluate(problem, params)
+    path.unlink()
+    assert first.ok and again.ok and again.cost == first.cost and again.MF == first.MF
 
 
 @pytest.mark.parametrize(

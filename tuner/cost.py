@@ -27,7 +27,7 @@ from mcas.algorithms.base import MCASpec, make_params
 from mcas.pipeline import simulate_ride
 from mcas.plant.profile import PlantProfile, load_plant_profile
 from mcas.registry import get_mca
-from mcas.tracks import get_track
+from mcas.tracks import csv_snapshot, resolve_track
 from mcas.tracks.track import Track
 from tuner.space import SearchSpace
 
@@ -135,13 +135,15 @@ class TuningProblem:
     ``space`` holds MCA parameter names and optionally ``"k"`` (the outer scale, AT1-style);
     when k is not searched, ``scale`` fixes it (sweep-style).  ``fixed`` overrides MCA
     parameters that are not searched; everything else comes from the MCA preset
-    ``base_preset``.  ``track`` is a built-in track name or a CSV path; ``plant`` None is the
-    packaged Robocoaster profile; ``criteria`` a packaged criteria profile name.
+    ``base_preset``.  ``track`` is a built-in track name or a CSV path; a CSV file is read once,
+    here, into ``track_csv`` (so workers, remote ones included, never open the file); ``plant``
+    None is the packaged Robocoaster profile; ``criteria`` a packaged criteria profile name.
     """
 
     mca: str
     space: SearchSpace
     track: str = "s-curve"
+    track_csv: str | None = None
     plant: PlantProfile | None = None
     criteria: str = "default"
     weights: CostWeights = field(default_factory=CostWeights)
@@ -160,6 +162,13 @@ class TuningProblem:
             raise TuningProblemError(f"space: expected a SearchSpace, got {type(self.space).__name__}")
         if not isinstance(self.track, str) or not self.track:
             raise TuningProblemError(f"track: expected a track name or CSV path, got {self.track!r}")
+        if self.track_csv is None:
+            try:
+                object.__setattr__(self, "track_csv", csv_snapshot(self.track))
+            except OSError as exc:
+                raise TuningProblemError(f"track: {exc}") from None
+        elif not isinstance(self.track_csv, str):
+            raise TuningProblemError(f"track_csv: expected CSV text, got {type(self.track_csv).__name__}")
         if self.plant is not None and not isinstance(self.plant, PlantProfile):
             raise TuningProblemError(
                 f"plant: expected a PlantProfile or None, got {type(self.plant).__name__}")
@@ -237,17 +246,18 @@ class ProblemContext:
 
 
 @lru_cache(maxsize=CONTEXT_CACHE_SIZE)
-def _context(mca: str, track: str, plant: PlantProfile | None, profile: str, base_preset: str
-             ) -> ProblemContext:
+def _context(mca: str, track: str, track_csv: str | None, plant: PlantProfile | None, profile: str,
+             base_preset: str) -> ProblemContext:
     spec = get_mca(mca)
-    return ProblemContext(spec=spec, track=get_track(track),
+    return ProblemContext(spec=spec, track=resolve_track(track, track_csv),
                           plant=load_plant_profile() if plant is None else plant,
                           profile=criteria.get_profile(profile), base=spec.preset(base_preset))
 
 
 def problem_context(problem: TuningProblem) -> ProblemContext:
     """The cached :class:`ProblemContext` of ``problem`` (resolved once per process)."""
-    return _context(problem.mca, problem.track, problem.plant, problem.criteria, problem.base_preset)
+    return _context(problem.mca, problem.track, problem.track_csv, problem.plant, problem.criteria,
+                    problem.base_preset)
 
 
 def clear_context_cache() -> None:

@@ -87,10 +87,25 @@ def get_track(name_or_path: str, Ts: float | None = None, *, resample: bool = Fa
     return TRACKS[name_or_path](Ts)
 
 
+def csv_snapshot(name_or_path: str) -> str | None:
+    """The text of a CSV track file (what a study keeps, so a resume or a remote worker never
+    depends on the file again); None for a built-in track name."""
+    if not name_or_path.lower().endswith(".csv"):
+        return None
+    return Path(name_or_path).read_text(encoding="utf-8-sig")
+
+
+def resolve_track(name_or_path: str, csv_text: str | None = None) -> Track:
+    """:func:`get_track`, except that a CSV track is read from its snapshot ``csv_text`` when given."""
+    if csv_text is None:
+        return get_track(name_or_path)
+    return read_track_csv(csv_text, name=Path(name_or_path).stem)
+
+
 __all__ = [
     "DEFAULT_TS", "TRACKS", "BuiltinTrack", "CSVTrackLimits", "CornerParams", "DoubleLaneChangeParams",
     "LaneChangeParams", "ManoeuvreError", "SCurveParams", "SlalomParams", "SmoothSCurveParams", "Track",
-    "TrackCSVError", "TrackPath", "corner", "double_lane_change", "get_track", "lane_change",
-    "path_from_curvature", "read_track_csv", "s_curve", "s_curve_smooth", "slalom",
+    "TrackCSVError", "TrackPath", "corner", "csv_snapshot", "double_lane_change", "get_track", "lane_change",
+    "path_from_curvature", "read_track_csv", "resolve_track", "s_curve", "s_curve_smooth", "slalom",
     "track_from_lateral_acceleration", "track_names", "write_track_csv",
 ]
