@@ -11,6 +11,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from mcas.registry import get_mca
@@ -71,6 +72,7 @@ class StudyConfig:
     track: str = "s-curve"
     track_csv: str | None = None
     plant: str | None = None
+    plant_yaml: str | None = None
     sampler: str = "mvmo"
     sampler_options: Mapping[str, Any] = field(default_factory=dict)
     seed: int | None = None
@@ -116,11 +118,15 @@ class StudyConfig:
             resolve_track(self.track, self.track_csv)
         except (ValueError, OSError) as exc:
             raise StudyConfigError(f"track: {exc}") from None
+        if self.plant_yaml is not None and (self.plant is None or not isinstance(self.plant_yaml, str)):
+            raise StudyConfigError("plant_yaml: the text of the plant profile file named by plant")
         if self.plant is not None:
             from mcas.plant.profile import load_plant_profile
             try:
-                load_plant_profile(self.plant)
-            except (ValueError, OSError) as exc:
+                if self.plant_yaml is None:  # read now and kept with the study, like a CSV track
+                    object.__setattr__(self, "plant_yaml", Path(self.plant).read_text())
+                load_plant_profile(self.plant, text=self.plant_yaml)
+            except (ValueError, OSError, TypeError) as exc:
                 raise StudyConfigError(f"plant: {exc}") from None
         if not isinstance(self.weights, Mapping):
             raise StudyConfigError("weights: expected a mapping {P, fsh, omega, omega_dot, sc, tr, Wo}")
@@ -185,7 +191,7 @@ class StudyConfig:
         scale = None if "k" in space.names else (self.scale if self.scale is not None else preset.scale)
         try:
             from mcas.plant.profile import load_plant_profile
-            plant = load_plant_profile(self.plant) if self.plant else None
+            plant = load_plant_profile(self.plant, text=self.plant_yaml) if self.plant else None
             return TuningProblem(mca=self.mca, space=space, track=self.track, track_csv=self.track_csv,
                                  plant=plant,
                                  criteria=preset.criteria,

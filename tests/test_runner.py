@@ -157,6 +157,23 @@ def test_a_csv_track_is_stored_with_the_study_and_resume_needs_no_file(db_url, t
     assert ride["series"]["t"][-1] == pytest.approx(get_track("lane-change").t[-1])
 
 
+def test_a_plant_profile_file_is_stored_with_the_study(tmp_path):
+    from importlib import resources
+
+    text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
+    path = tmp_path / "lab.yaml"
+    path.write_text(text)
+    cfg = StudyConfig.from_mapping({**CONFIG, "plant": str(path)})
+    assert cfg.plant_yaml == path.read_text()
+    path.unlink()
+    stored = StudyConfig.from_mapping(cfg.as_dict())  # a resume: the file is gone
+    assert stored.problem().plant == cfg.problem().plant is not None
+    with pytest.raises(StudyConfigError, match="plant: .*not valid YAML"):
+        StudyConfig.from_mapping({**CONFIG, "plant": "lab.yaml", "plant_yaml": "a: [\n"})
+    with pytest.raises(StudyConfigError, match="plant_yaml"):
+        StudyConfig.from_mapping({**CONFIG, "plant_yaml": text})
+
+
 def test_ctrl_c_marks_the_study_cancelled_and_resume_is_exact(db_url):
     """Ctrl-C in a terminal signals the whole process group, the pool workers included: the CLI
     exits 130 with one line saying how to continue, no traceback, and whole batches only."""

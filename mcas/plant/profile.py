@@ -121,10 +121,16 @@ def plant_profile_from_mapping(data: Mapping[str, Any]) -> PlantProfile:
     return PlantProfile(**kwargs)
 
 
-def load_plant_profile(path: str | Path | None = None) -> PlantProfile:
-    """Load a plant profile YAML; ``None`` loads the packaged default."""
-    if path is None:
-        text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
-    else:
-        text = Path(path).read_text()
-    return plant_profile_from_mapping(yaml.safe_load(text) or {})
+def load_plant_profile(path: str | Path | None = None, *, text: str | None = None) -> PlantProfile:
+    """Load a plant profile YAML (from ``text`` when given, e.g. a study's snapshot of the file);
+    ``None`` loads the packaged default."""
+    if text is None:
+        if path is None:
+            text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
+        else:
+            text = Path(path).read_text()
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"plant profile {path or '<text>'}: not valid YAML ({exc})") from None
+    return plant_profile_from_mapping(data or {})
