@@ -348,6 +348,32 @@ def test_resume_a_cancelled_study_continues_it_exactly(client):
     assert client.post("/api/studies/nope/resume", headers=AUTH).status_code == 404
 
 
+def test_study_on_an_uploaded_track_is_tuned_on_that_track(client):
+    r = study(client, track_csv=CSV, budget=4)
+    assert r.status_code == 202, r.text
+    sid = r.json()["id"]
+    detail = client.get(f"/api/studies/{sid}").json()
+    assert detail["track"] == "upload.csv" and detail["config"]["track_csv"] == CSV
+    _run_here(client, sid)
+    ride = client.get(f"/api/studies/{sid}/best/timeseries").json()
+    assert len(ride["series"]["t"]) == 800  # the uploaded ride, not the s-curve (3571 samples)
+
+
+@pytest.mark.parametrize(("extra", "status", "message"), [
+    ({"track": "s-curve", "track_csv": CSV}, 422, "track_csv: give either"),
+    ({"track_csv": "/etc/hosts.csv"}, 422, "track_csv: expected CSV text"),  # never read as a path
+    ({"track_csv": "t[s],f_y[m/s^2]\n0,0\n0.0125,oops\n0.025,0\n"}, 422, "track_csv: <text>: data row 2"),
+    ({"track_csv": "t[s],f_y[m/s^2]\n" + "0,0\n" * 20_000}, 413, "track_csv:"),
+])
+def test_bad_uploaded_study_track_names_track_csv_and_stores_nothing(client, extra, status, message):
+    bodies = {"/api/studies": {"mca": "ZyRo", "preset": "AT2"},
+              "/api/sweeps": {"mcas": ["ZyRo"], "scales": [0.4]}}
+    for path, body in bodies.items():
+        r = client.post(path, json={**body, "budget": 4, **extra}, headers=AUTH)
+        assert r.status_code == status and r.json()["message"].startswith(message), r.text
+    assert client.get("/api/studies").json()["studies"] == []
+
+
 def test_sweep_queues_one_study_per_cell_and_table(client):
     r = client.post("/api/sweeps", json={"mcas": ["ZyRo", "clg"], "scales": [0.4, 0.6], "budget": 3,
                                          "seed": 2}, headers=AUTH)

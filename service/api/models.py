@@ -88,7 +88,12 @@ def build_models(settings: ApiSettings) -> ApiModels:
         seed: Seed | None = None
         workers: Workers = 1
         batch_size: Batch | None = None
-        track: TrackName = Field("s-curve", description="built-in track name (GET /api/tracks)")
+        track: TrackName | None = Field(None, description="built-in track name (GET /api/tracks; default "
+                                                     "s-curve); not with track_csv")
+        track_csv: str | None = Field(
+            None, description=f"track CSV text (t[s],f_y[m/s^2][,omega_x[rad/s]]), at most "
+                              f"{settings.max_csv_bytes} bytes (413 beyond), stored with the study; "
+                              "not with track")
         weights: Weights | None = None
         space: Space | None = None
 

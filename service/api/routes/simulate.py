@@ -2,8 +2,7 @@
 
 Inputs are resolved up front so that each error names its field; the ride itself runs in a
 worker thread under a :class:`anyio.CapacityLimiter` of ``max_concurrent_simulations``.
-An uploaded CSV is CSV *text* in the JSON body (never a server path), at most
-``max_csv_bytes`` (413 beyond); ``TrackCSVError`` names its data row and column.
+An uploaded CSV track is checked by :func:`service.api.uploads.uploaded_track`.
 """
 
 from typing import Any
@@ -16,6 +15,7 @@ from service.api.errors import InputProblem
 from service.api.models import ApiModels
 from service.api.routes.studies import WRITE_ERRORS
 from service.api.settings import ApiSettings
+from service.api.uploads import uploaded_track
 from service.cli_common import _jsonable
 
 SERIES_CHANNELS = ("t", "f_Vy", "a_Sy", "f_x", "f_y", "omega_x", "omega_y", "omega_dot_x", "omega_dot_y",
@@ -35,7 +35,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
     import criteria
     from mcas.algorithms.base import make_params
     from mcas.registry import get_mca
-    from mcas.tracks import get_track, read_track_csv
+    from mcas.tracks import get_track
 
     if body.preset is not None and body.params is not None:
         raise InputProblem("params", "give either preset or params, not both")
@@ -58,16 +58,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
     except (ValueError, KeyError) as exc:
         raise InputProblem("criteria", str(exc).strip("'\"")) from None
     if body.track_csv is not None:
-        size = len(body.track_csv.encode())
-        if size > settings.max_csv_bytes:
-            raise InputProblem("track_csv", f"{size} bytes exceed the limit of "
-                                            f"{settings.max_csv_bytes} bytes", status_code=413)
-        if "\n" not in body.track_csv:
-            raise InputProblem("track_csv", "expected CSV text: a header row and data rows, one per line")
-        try:
-            track = read_track_csv(body.track_csv, name="upload")
-        except ValueError as exc:
-            raise InputProblem("track_csv", str(exc)) from None
+        track = uploaded_track(body.track_csv, settings.max_csv_bytes)
     else:
         track = get_track(body.track or "s-curve")
     return {"mca": spec.name, "k": body.scale, "preset": body.preset, "params": params, "track": track,

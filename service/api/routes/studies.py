@@ -23,6 +23,7 @@ from service.api.models import (
     TrialsPage,
 )
 from service.api.settings import ApiSettings
+from service.api.uploads import uploaded_track
 from service.api.views import study_detail, study_summary, trial_view
 from service.cli_common import _jsonable
 from studies.config import StudyConfig, StudyConfigError
@@ -34,12 +35,27 @@ WRITE_ERRORS = {400: {"model": Problem}, 401: {"model": Problem}, 413: {"model":
                 422: {"model": Problem}}
 
 
-def config_from_body(body, mca: str, scale: float | None, name: str = "", sweep_id: str | None = None
-                     ) -> StudyConfig:
+UPLOADED_TRACK = "upload.csv"
+"""The track name a study with ``track_csv`` is stored under."""
+
+
+def track_of_body(body, settings: ApiSettings) -> tuple[str, str | None]:
+    """(track, track_csv) of a study body: a built-in name, or the checked CSV text."""
+    if body.track_csv is None:
+        return body.track or "s-curve", None
+    if body.track is not None:
+        raise InputProblem("track_csv", "give either track or track_csv, not both")
+    uploaded_track(body.track_csv, settings.max_csv_bytes)
+    return UPLOADED_TRACK, body.track_csv
+
+
+def config_from_body(body, mca: str, scale: float | None, track: tuple[str, str | None], name: str = "",
+                     sweep_id: str | None = None) -> StudyConfig:
     """The ``StudyConfig`` of a body (``workers`` is the batch size unless ``batch_size`` is given)."""
     space = {k: v.model_dump() for k, v in (body.space or {}).items()}
-    return StudyConfig(mca=mca, budget=body.budget, preset=body.preset, scale=scale, track=body.track,
-                       sampler=body.sampler, sampler_options=dict(body.sampler_options or {}), seed=body.seed,
+    return StudyConfig(mca=mca, budget=body.budget, preset=body.preset, scale=scale, track=track[0],
+                       track_csv=track[1], sampler=body.sampler,
+                       sampler_options=dict(body.sampler_options or {}), seed=body.seed,
                        batch_size=body.batch_size or body.workers,
                        weights=dict(body.weights or {}), space=space, name=name, sweep_id=sweep_id)
 
@@ -61,7 +77,7 @@ def router(settings: ApiSettings, models: ApiModels, store: Store, auth) -> APIR
             responses=WRITE_ERRORS)
     def create_study(body: StudyRequest) -> Any:
         """Validate and queue one tuning study; a ``mcatune worker`` runs it. Answers 202 {id, status}."""
-        config = config_from_body(body, body.mca, body.scale, name=body.name)
+        config = config_from_body(body, body.mca, body.scale, track_of_body(body, settings), name=body.name)
         sid = store.create_study(config.store_fields(), config.as_dict())
         return JSONResponse({"id": sid, "status": "queued"}, status_code=202)
 
@@ -79,10 +95,11 @@ def router(settings: ApiSettings, models: ApiModels, store: Store, auth) -> APIR
             raise InputProblem("mcas", f"{len(names)} MCAs x {len(body.scales)} scales = {len(cells)} "
                                        f"studies exceed the limit of {settings.max_sweep_cells}")
         sweep_id = str(uuid.uuid4())
+        track = track_of_body(body, settings)
         configs = []
         for i, m, j, k in cells:
             try:
-                configs.append(config_from_body(body, m, k, sweep_id=sweep_id))
+                configs.append(config_from_body(body, m, k, track, sweep_id=sweep_id))
             except StudyConfigError as exc:
                 field = field_of(str(exc))
                 where = {"mca": f"mcas.{i}", "scale": f"scales.{j}"}.get(field, field)
