@@ -51,10 +51,20 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mcatune")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mcatune",
         description="Simulate, score and auto-tune motion cueing algorithms for a KUKA Robocoaster.")
+    parser.add_argument("--version", action="version", version=f"mcatune {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     sim = sub.add_parser("simulate", help="one ride: MCA + plant + criteria (Tab. B.11 table)",

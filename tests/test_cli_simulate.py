@@ -112,3 +112,11 @@ def test_console_script_entry_point():
     proc = subprocess.run([sys.executable, "-m", "service.cli", "simulate", "--mca", "zyro", "--scale",
                            "-1"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "scale" in proc.stderr
+
+
+def test_version(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == f"mcatune {version('mcatune')}"
