@@ -427,26 +427,32 @@ def test_form_submits_a_study_that_reaches_done(live):
 
 def test_jobs_page_cancels_a_running_study_and_resumes_it_to_done(live):
     """The row's button follows the status: Cancel while queued/running, Resume once cancelled; the
-    resumed study is taken by the worker and continues from its checkpoint to the full budget."""
+    resumed study is taken by the worker and continues from its checkpoint to the full budget, trials
+    0-599 stored once each."""
     server = live["server"]
-    r = server.http.post("/api/studies", json={"mca": "CLRN", "preset": "AT2", "budget": 400, "seed": 5})
+    r = server.http.post("/api/studies", json={"mca": "CLRN", "preset": "AT2", "budget": 600, "seed": 5})
     sid = r.json()["id"]
     page, errors = _page(live)
     page.goto(f"{server.base}/dashboard/jobs.html")
+    page.wait_for_selector("#f-mca option", state="attached")  # form filled, token field restored
     page.fill("#f-token", TOKEN)
     row = f"tr[data-study-id='{sid}']"
     page.wait_for_selector(f"{row} .status[data-status='running']", timeout=60_000)
-    page.click(f"{row} button:text('Cancel')")
+    button = page.locator(f"{row} button:text('Cancel')")
+    handle = button.element_handle()
+    page.wait_for_timeout(1500)  # three progress snapshots later it is still the same button
+    assert handle.evaluate("b => b.isConnected")
+    button.click()
     page.wait_for_selector(f"{row} .status[data-status='cancelled']", timeout=60_000)
     stopped = server.http.get(f"/api/studies/{sid}").json()
-    assert stopped["status"] == "cancelled" and 0 < stopped["n_trials"] < 400
+    assert stopped["status"] == "cancelled" and 0 < stopped["n_trials"] < 600
     page.click(f"{row} button:text('Resume')")
     page.wait_for_selector(f"{row} .status[data-status='done']", timeout=120_000)
     done = server.http.get(f"/api/studies/{sid}").json()
-    assert done["n_trials"] == 400 and done["job"]["attempts"] == 2
+    assert done["n_trials"] == 600 and done["job"]["attempts"] == 2
     numbers = [t["number"] for t in server.http.get(f"/api/studies/{sid}/trials",
-                                                    params={"limit": 500}).json()["trials"]]
-    assert numbers == list(range(400))  # none lost, none twice
+                                                    params={"limit": 1000}).json()["trials"]]
+    assert numbers == list(range(600))  # none lost, none twice
     assert page.locator(f"{row} button").count() == 0
     assert errors == []
     page.close()

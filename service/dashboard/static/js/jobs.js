@@ -134,14 +134,19 @@ function actionCell(s, label) {
 }
 
 function upsert(s) {
-  const prev = rows.get(s.id)?.summary || {};
+  const known = rows.get(s.id);
+  const prev = known?.summary || {};
   const merged = { ...prev, ...s };
   if (s.best_MF !== undefined) merged.best = { ...(prev.best || {}), MF: s.best_MF, cost: s.best_cost, k_S: s.best_k_S };
-  const tr = rows.get(s.id)?.tr || el("tr", { dataset: { studyId: s.id } });
+  const tr = known?.tr || el("tr", { dataset: { studyId: s.id } });
   const best = merged.best || {};
   const lvl = levelOf(best.MF ?? null, levels);
   const pct = merged.budget ? Math.round((100 * merged.n_trials) / merged.budget) : 0;
   const label = `${merged.mca} k=${scaleLabel(merged.scale)}`;
+  // the action cell is rebuilt only when the status changes: progress snapshots arrive twice a
+  // second, and a button replaced between mouse-down and mouse-up never receives the click
+  const action = known && known.summary.status === merged.status ? known.action
+    : el("td", {}, actionCell(merged, label));
   tr.replaceChildren(
     el("td", {}, el("a", { href: `study.html?id=${encodeURIComponent(s.id)}` }, shortId(s.id))),
     el("td", {}, merged.mca), el("td", { class: "num" }, scaleLabel(merged.scale)), el("td", {}, merged.preset),
@@ -151,9 +156,9 @@ function upsert(s) {
     el("td", { class: "num" }, `${merged.n_trials}/${merged.budget} (${pct}%)`),
     el("td", { class: "num" }, el("span", { class: `swatch ${lvl.cls}` }, best.MF ?? "–")),
     el("td", { class: "num" }, fmt(best.cost)),
-    el("td", {}, actionCell(merged, label)),
+    action,
   );
-  rows.set(s.id, { summary: merged, tr });
+  rows.set(s.id, { summary: merged, tr, action });
 }
 
 function render() {
