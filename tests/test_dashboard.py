@@ -255,6 +255,23 @@ def test_study_endpoints(client_and_study):
     assert meta["thesis_bits"]["CLRN"]["0.40"]["MF"] == 15
 
 
+def test_study_track_is_the_studys_own_track(client_and_study, tmp_path):
+    """A built-in track, and a CSV track from the text stored with the study (the file is gone)."""
+    from mcas.tracks import get_track, write_track_csv
+
+    client, _, store, sid, _ = client_and_study
+    own = client.get(f"/api/dashboard/studies/{sid}/track").json()
+    assert own == client.get("/api/dashboard/tracks/s-curve").json()
+    path = write_track_csv(get_track("lane-change"), tmp_path / "ride.csv")
+    config = StudyConfig(mca="CLRN", budget=2, scale=0.5, track=str(path))
+    csv_sid = store.create_study(config.store_fields(), config.as_dict())
+    path.unlink()
+    track = client.get(f"/api/dashboard/studies/{csv_sid}/track").json()
+    assert not track["has_path"] and track["name"] == "ride"
+    assert track["f_y"] == pytest.approx(get_track("lane-change").f_y.tolist())
+    assert client.get("/api/dashboard/studies/nope/track").status_code == 404
+
+
 def test_rsi_csv_download_is_the_resampled_best_ride(client_and_study):
     client, _, _, sid, _ = client_and_study
     r = client.get(f"/api/dashboard/studies/{sid}/best/rsi.csv")

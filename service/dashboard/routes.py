@@ -3,6 +3,7 @@
 * ``GET /meta`` — MF levels (Tab. 5.10), Tab. B.11 columns and groups, the thesis's bits
   (Tab. B.11-B.22), samplers, the default thresholds (Tab. 5.9), the dashboard's assumptions;
 * ``GET /tracks/{name}`` — the Fig. 5.12 panels of a built-in track;
+* ``GET /studies/{id}/track`` — the same for a study's own track (built-in, or its stored CSV);
 * ``GET /studies/{id}/convergence`` — incumbent cost and MF vs evaluations;
 * ``GET /studies/{id}/panels`` — the Fig. 5.15 panels of the best ride with threshold lines;
 * ``GET /studies/{id}/parameters`` — the best parameters with their search bounds;
@@ -110,6 +111,15 @@ def router(settings: DashboardSettings, store: Store) -> APIRouter:
             raise HTTPException(404, f"name: unknown track {name!r}; "
                                      f"built-in tracks: {', '.join(track_names())}")
         return JSONResponse(fig_5_12_panels(get_track(name)).as_dict())
+
+    @r.get("/studies/{study_id}/track", responses=NOT_FOUND)
+    def study_track(study_id: StudyPath) -> Any:
+        """The Fig. 5.12 panels of the study's own track: a built-in one, or the CSV stored with it."""
+        from service.dashboard.track_panels import fig_5_12_panels
+        from tuner.cost import problem_context
+
+        track = problem_context(_problem(_study(store, study_id))).track
+        return JSONResponse(fig_5_12_panels(track).as_dict())
 
     @r.get("/studies/{study_id}/convergence", responses=NOT_FOUND)
     def get_convergence(study_id: StudyPath) -> Any:

@@ -147,8 +147,8 @@ async function renderPanels() {
   return p;
 }
 
-async function renderTrack(name) {
-  const tr = await getJSON(`/api/dashboard/tracks/${encodeURIComponent(name)}`);
+async function renderTrack() {
+  const tr = await getJSON(`/api/dashboard/studies/${encodeURIComponent(id)}/track`);
   const box = $("track");
   box.replaceChildren();
   const line = (x, y) => [{ x, y, type: "scatter", mode: "lines", line: { color: COLORS.simulated, width: 1.6 } }];
@@ -216,7 +216,7 @@ async function loadAll() {
   renderSummary(s);
   renderDownloads(s);
   const jobs = [renderConvergence(), renderParams(), loadRide(s)];
-  if (!rendered.track) jobs.push(renderTrack(s.track));
+  if (!rendered.track) jobs.push(renderTrack());
   await Promise.all(jobs);
   document.body.dataset.ready = "1";
   return s;
