@@ -442,6 +442,39 @@ def test_form_submits_a_study_that_reaches_done(live):
     page.close()
 
 
+def test_form_tunes_on_an_uploaded_ride_and_names_a_bad_row(live, tmp_path):
+    from mcas.tracks import get_track, write_track_csv
+
+    server = live["server"]
+    page, errors = _page(live)
+    page.goto(f"{server.base}/dashboard/jobs.html")
+    page.wait_for_selector("#f-track option[value='lane-change']", state="attached")
+    page.fill("#f-token", TOKEN)
+    page.select_option("#f-mca", "CLG")
+    page.fill("#f-budget", "6")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t[s],f_y[m/s^2]\n0,0\n0.0125,oops\n0.025,0\n")
+    page.set_input_files("#f-track-file", str(bad))
+    page.click("#f-submit")
+    page.wait_for_selector("#form-status.error")
+    said = page.text_content("#form-status")
+    assert "track_csv" in said and "data row 2" in said
+    ride = write_track_csv(get_track("lane-change"), tmp_path / "ride.csv")
+    page.set_input_files("#f-track-file", str(ride))
+    page.click("#f-submit")
+    sid = page.wait_for_selector("#new-study-link").get_attribute("href").split("id=")[1]
+    page.wait_for_selector(f"tr[data-study-id='{sid}'] .status[data-status='done']", timeout=60_000)
+    stored = server.http.get(f"/api/studies/{sid}").json()
+    assert stored["track"] == "upload.csv" and stored["config"]["track_csv"] == ride.read_text()
+    best = server.http.get(f"/api/studies/{sid}/best/timeseries").json()
+    assert len(best["series"]["t"]) == get_track("lane-change").n
+    page.goto(f"{server.base}/dashboard/study.html?id={sid}")
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    assert page.locator("#track .plot").count() == 2  # f_y and omega_x: a CSV ride has no XY path
+    assert errors == []
+    page.close()
+
+
 def test_jobs_page_cancels_a_running_study_and_resumes_it_to_done(live):
     """The row's button follows the status: Cancel while queued/running, Resume once cancelled; the
     resumed study is taken by the worker and continues from its checkpoint to the full budget, trials

@@ -70,7 +70,8 @@ def router(settings: ApiSettings, store: Store, catalog: Catalog) -> APIRouter:
 
     @r.get("/tracks", response_model=list[TrackInfo])
     def tracks() -> Any:
-        """The built-in tracks (a CSV track can be uploaded to ``POST /api/simulate``)."""
+        """The built-in tracks (a CSV track can be uploaded as ``track_csv`` to ``POST /api/simulate``,
+        ``/api/studies`` and ``/api/sweeps``)."""
         return JSONResponse(catalog.tracks)
 
     return r

@@ -19,7 +19,9 @@ function say(message, isError = false) {
 }
 
 async function fillForm() {
-  const [mcas, m] = await Promise.all([getJSON("/api/mcas"), meta()]);
+  const [mcas, m, tracks] = await Promise.all([getJSON("/api/mcas"), meta(), getJSON("/api/tracks")]);
+  $("f-track").replaceChildren(...tracks.map((t) => el("option", { value: t.name, title: t.description },
+    `${t.name} (${Math.round(t.duration_s)} s)`)));
   const mcaSel = $("f-mca");
   mcaSel.replaceChildren(...mcas.map((x) => el("option", { value: x.name }, `${x.name} — ${x.family}`)));
   const presets = Object.fromEntries(mcas.map((x) => [x.name, x.tuning_presets]));
@@ -53,6 +55,7 @@ function body() {
   if (seed !== "") out.seed = Number(seed);
   const name = $("f-name").value.trim();
   if (name) out.name = name;
+  out.track = $("f-track").value;
   const options = $("f-options").value.trim();
   if (options) out.sampler_options = options; // parsed in submit(), which reports a syntax error
   return out;
@@ -85,6 +88,11 @@ async function submit(ev) {
       return;
     }
     b.sampler_options = parsed;
+  }
+  const upload = $("f-track-file").files[0];
+  if (upload) {  // the server checks it (size, header, rows) and answers naming track_csv
+    b.track_csv = await upload.text();
+    delete b.track;
   }
   $("f-submit").disabled = true;
   try {
