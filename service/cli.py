@@ -27,8 +27,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     names = mca_names() if args.mca.lower() == "all" else [args.mca]
     if len(names) > 1 and (args.plot or args.export or args.params):
         raise InputError("--plot, --export and --params need a single --mca")
-    rides = [score_ride(name, args.scale, preset=args.preset, params_file=args.params, track=args.track,
-                        plant=args.plant, profile=args.criteria) for name in names]
+    rides, not_run = [], {}
+    for name in names:
+        try:
+            rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,
+                                    track=args.track, plant=args.plant, profile=args.criteria))
+        except ValueError as exc:
+            if len(names) == 1:
+                raise
+            not_run[name] = str(exc).splitlines()[0]  # e.g. MPC's T_mpc on a 100 Hz ride
+    if not rides:  # nothing ran: the input itself is bad, say it once
+        raise InputError(next(iter(not_run.values())))
     if args.plot:
         from criteria import get_profile
         from service.plots import plot_ride
@@ -39,16 +48,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from mcas.plant.rsi_export import write_rsi_csv
         write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
     if args.json:
-        payload = [r.as_dict() for r in rides]
-        print(dump_json(payload if len(payload) > 1 else payload[0]))
-    elif len(rides) == 1:
+        payload = [r.as_dict() for r in rides] + [{"mca": m, "scale": args.scale, "error": e}
+                                                  for m, e in not_run.items()]
+        print(dump_json(payload if len(names) > 1 else payload[0]))
+    elif len(names) == 1:
         print(formatting.ride_report(rides[0]))
     else:
         print(formatting.comparison_table(rides))
+        for name, error in not_run.items():
+            print(f"not run: {name}: {error}")
     for path, what in ((args.plot, "plot"), (args.export, "RSI trajectory")):
         if path and not args.json:
             print(f"{what} written to {path}")
-    return 0
+    return 1 if not_run else 0
 
 
 def _version() -> str:

@@ -85,8 +85,14 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
         else:
             preset = preset or "default"
             params = spec.preset(preset)
-    tr = get_track(track) if isinstance(track, str) else track
-    pl = plant if isinstance(plant, PlantProfile) else load_plant_profile(plant)
+    try:
+        tr = get_track(track) if isinstance(track, str) else track
+    except OSError as exc:
+        raise ValueError(f"track: {exc}") from None
+    try:
+        pl = plant if isinstance(plant, PlantProfile) else load_plant_profile(plant)
+    except OSError as exc:
+        raise ValueError(f"plant: {exc}") from None
     prof = criteria.get_profile(profile)
     t0 = time.perf_counter()
     motion = simulate_ride(spec, params, tr, k, pl)

@@ -83,6 +83,8 @@ def test_track_csv_and_params_file(capsys, tmp_path):
     (["--mca", "zyro", "--scale", "1.6"], "scale"),
     (["--mca", "zyro", "--preset", "bogus"], "unknown preset"),
     (["--mca", "zyro", "--track", "no-such-track"], "no-such-track"),
+    (["--mca", "all", "--track", "no-such-file.csv"], "track: [Errno 2] No such file"),
+    (["--mca", "zyro", "--plant", "no-such-plant.yaml"], "plant: [Errno 2] No such file"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, argv, needle):
     code, out, err = run_cli(capsys, "simulate", *argv)
@@ -120,3 +122,21 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as done:
         main(["--version"])
     assert done.value.code == 0 and capsys.readouterr().out.strip() == f"mcatune {version('mcatune')}"
+
+
+def test_all_mcas_on_a_ride_some_cannot_run(capsys, tmp_path):
+    """A 20 Hz ride: MPC and exMPCFK need T_mpc = 0.125 s to be whole samples, so they are listed as
+    not run (with the nearest admissible T_mpc); the other ten are scored; the exit code says so."""
+    ride = tmp_path / "ride20hz.csv"
+    ride.write_text("t[s],f_y[m/s^2]\n" + "".join(f"{i * 0.05:.2f},{1.0 if 40 < i < 120 else 0.0}\n"
+                                                   for i in range(300)))
+    code, out, _ = run_cli(capsys, "simulate", "--mca", "all", "--track", str(ride))
+    assert code == 1
+    not_run = [line for line in out.splitlines() if line.startswith("not run: ")]
+    assert [line.split(":")[1].strip() for line in not_run] == ["MPC", "exMPCFK"]
+    assert all("nearest are 0.1 s or 0.15 s" in line for line in not_run)
+    code, out, _ = run_cli(capsys, "simulate", "--mca", "all", "--track", str(ride), "--json")
+    rows = json.loads(out)
+    assert code == 1 and len(rows) == 12
+    assert {r["mca"] for r in rows if "error" in r} == {"MPC", "exMPCFK"}
+    assert all(isinstance(r["MF"], int) for r in rows if "error" not in r)

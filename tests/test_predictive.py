@@ -116,6 +116,35 @@ def test_exmpcfk_bad_parameters_name_the_field(s_curve):
         fk.build_qp(fk.ExMPCFKParams(r1=0.0))
 
 
+@pytest.mark.parametrize(("T_mpc", "Ts", "ratio"), [
+    (0.125, 0.0125, 10), (0.125, 0.125, 1), (0.12, 0.01, 12),
+    (0.125, 0.004, None), (0.125, 0.01, None), (0.01, 0.0125, None)])
+def test_oversampling_is_a_whole_number_of_track_samples(T_mpc, Ts, ratio):
+    import re
+
+    from mcas.blocks.linear_mpc import oversampling
+
+    if ratio is not None:
+        assert oversampling(T_mpc, Ts, "X.T_mpc") == ratio
+        return
+    with pytest.raises(ValueError, match=r"^X\.T_mpc: ") as err:
+        oversampling(T_mpc, Ts, "X.T_mpc")
+    found = re.search(r"nearest are ([0-9.e-]+) s(?: or ([0-9.e-]+) s)?", str(err.value))
+    nearest = [float(v) for v in found.groups() if v]
+    assert all(abs(v / Ts - round(v / Ts)) < 1e-6 and v >= Ts * (1 - 1e-9) for v in nearest)  # admissible
+    assert min(abs(v - T_mpc) for v in nearest) < Ts
+
+
+def test_mpc_on_a_100_hz_ride_needs_a_matching_t_mpc():
+    track = sustained(1.0, seconds=6.0, Ts=0.01)
+    with pytest.raises(mpc.MPCParamError, match=r"MPC\.T_mpc: 0\.125 s .* nearest are 0\.12 s or 0\.13 s"):
+        mpc.run(scale(track, 0.4), mpc.MPCParams())
+    with pytest.raises(fk.ExMPCFKParamError, match=r"exMPCFK\.T_mpc: .* 0\.12 s or 0\.13 s"):
+        fk.run(scale(track, 0.4), fk.ExMPCFKParams())
+    out = mpc.run(scale(track, 0.4), mpc.MPCParams(T_mpc=0.12))
+    assert np.all(np.isfinite(out.a_Sy)) and out.t.size == track.t.size
+
+
 # ---------------------------------------------------------------- MPC*
 def test_mpc_model_vestibular_and_tilt_physics():
     p = mpc.MPCParams()

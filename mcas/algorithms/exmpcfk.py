@@ -31,7 +31,7 @@ from functools import lru_cache
 import numpy as np
 
 from mcas.algorithms.base import MCASpec, StepOutput, param
-from mcas.blocks.linear_mpc import ExplicitQP, OnlineQP, ParametricQP, Prediction
+from mcas.blocks.linear_mpc import ExplicitQP, OnlineQP, ParametricQP, Prediction, oversampling
 from mcas.motion import G, MCAOutput, Target
 
 
@@ -83,15 +83,6 @@ def _integer(p: ExMPCFKParams, name: str) -> int:
     if not (abs(v - round(v)) < 1e-9 and round(v) >= 1):
         raise ExMPCFKParamError(f"exMPCFK.{name}: must be a positive integer, got {v!r}")
     return int(round(v))
-
-
-def oversampling(p: ExMPCFKParams, Ts: float) -> int:
-    """Track samples per MPC step, T_mpc / Ts, which must be an integer."""
-    ratio = p.T_mpc / Ts
-    if not (ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) < 1e-6):
-        raise ExMPCFKParamError(f"exMPCFK.T_mpc: {p.T_mpc} s must be an integer multiple of the track "
-                                f"sample time {Ts} s")
-    return int(round(ratio))
 
 
 def model(T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -170,7 +161,7 @@ def _fine(x: np.ndarray, u: np.ndarray, tau: np.ndarray | float):
 def run(target: Target, p: ExMPCFKParams) -> MCAOutput:
     """Whole track: one QP (or point location) per MPC step, exact held-input trajectory between."""
     Ts, f_y = target.Ts, target.f_y
-    ratio = oversampling(p, Ts)
+    ratio = oversampling(p.T_mpc, Ts, "exMPCFK.T_mpc", ExMPCFKParamError)
     ctrl = controller(p)
     A, B, _, _ = model(p.T_mpc)
     n = f_y.size
@@ -196,7 +187,7 @@ class ExMPCFKStepper:
 
     def __init__(self, p: ExMPCFKParams, Ts: float):
         self.p, self.Ts = p, Ts
-        self._ratio = oversampling(p, Ts)
+        self._ratio = oversampling(p.T_mpc, Ts, "exMPCFK.T_mpc", ExMPCFKParamError)
         self._ctrl = controller(p)
         self._A, self._B, _, _ = model(p.T_mpc)
         self.reset()
@@ -226,4 +217,4 @@ SPEC = MCASpec(name="exMPCFK", family="explicit MPC", thesis="4.6.2, eq. 4.81-4.
                            "explicit piecewise-affine law")
 
 __all__ = ["ExMPCFKParams", "ExMPCFKStepper", "SPEC", "build_qp", "controller", "explicit_controller",
-           "model", "oversampling", "run"]
+           "model", "run"]

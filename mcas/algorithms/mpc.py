@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mcas.algorithms.base import MCASpec, StepOutput, param
-from mcas.blocks.linear_mpc import OnlineQP, ParametricQP, Prediction
+from mcas.blocks.linear_mpc import OnlineQP, ParametricQP, Prediction, oversampling
 from mcas.blocks.lq_tracking import discretise_zoh
 from mcas.blocks.state_space import DiscreteStateSpace
 from mcas.blocks.vestibular import vestibular_model
@@ -137,14 +137,6 @@ def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
     return ParametricQP.from_terms(costs, cons), Ad, Bd
 
 
-def oversampling(p: MPCParams, Ts: float) -> int:
-    ratio = p.T_mpc / Ts
-    if not (ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) < 1e-6):
-        raise MPCParamError(f"MPC.T_mpc: {p.T_mpc} s must be an integer multiple of the track sample "
-                            f"time {Ts} s")
-    return int(round(ratio))
-
-
 def reference_otolith(Ts: float) -> DiscreteStateSpace:
     """The vehicle's otolith f̂_V = G_O(s + A0)/(s + B0)·k·f_Vy on the track grid (Tustin)."""
     import control
@@ -165,7 +157,7 @@ class _Design:
 
     @classmethod
     def make(cls, p: MPCParams, Ts: float) -> _Design:
-        ratio = oversampling(p, Ts)
+        ratio = oversampling(p.T_mpc, Ts, "MPC.T_mpc", MPCParamError)
         qp, Ad, Bd = build_qp(p)
         A, B, _ = model(p)
         pairs = [discretise_zoh(A, B, m * Ts) for m in range(ratio)]

@@ -21,6 +21,7 @@ each control step only updates the linear term F θ and the bounds.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,6 +29,19 @@ from dataclasses import dataclass
 import numpy as np
 
 QP_TOL = 1e-9
+
+
+def oversampling(T_mpc: float, Ts: float, where: str, error: type[ValueError] = ValueError) -> int:
+    """Track samples per MPC step, T_mpc / Ts, which must be a whole number ≥ 1 (thesis 4.6: the
+    MPC runs at its own rate T_mpc, the input is held in between).  The error names the two
+    nearest admissible T_mpc, so a 100 Hz ride gets a usable hint."""
+    ratio = T_mpc / Ts
+    if ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) < 1e-6:
+        return int(round(ratio))
+    below, above = max(1, math.floor(ratio)) * Ts, max(1, math.ceil(ratio)) * Ts
+    nearest = f"{below:.6g} s or {above:.6g} s" if below != above else f"{above:.6g} s"
+    raise error(f"{where}: {T_mpc} s must be an integer multiple of the track sample time {Ts:.6g} s; "
+                f"the nearest are {nearest} (set it with --params), or resample the track")
 """Primal feasibility tolerance of the online QP (DAQP ``primal_tol``)."""
 
 
