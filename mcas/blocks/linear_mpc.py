@@ -41,7 +41,7 @@ def oversampling(T_mpc: float, Ts: float, where: str, error: type[ValueError] = 
     below, above = max(1, math.floor(ratio)) * Ts, max(1, math.ceil(ratio)) * Ts
     nearest = f"{below:.6g} s or {above:.6g} s" if below != above else f"{above:.6g} s"
     raise error(f"{where}: {T_mpc} s must be an integer multiple of the track sample time {Ts:.6g} s; "
-                f"the nearest are {nearest} (set it with --params), or resample the track")
+                f"the nearest are {nearest}, or resample the track")
 """Primal feasibility tolerance of the online QP (DAQP ``primal_tol``)."""
 
 
