@@ -64,6 +64,8 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
         raise InputError(f"--budget: must be a positive integer, got {args.budget}")
     if args.workers < 1:
         raise InputError(f"--workers: must be a positive integer, got {args.workers}")
+    if args.batch_size is not None and args.batch_size < 1:
+        raise InputError(f"--batch-size: must be a positive integer, got {args.batch_size}")
     batch = args.batch_size or (1 if args.backend == "sequential" else args.workers)
     return StudyConfig(mca=mca, budget=args.budget, preset=args.preset, scale=scale, track=args.track,
                        plant=getattr(args, "plant", None), sampler=args.sampler,
@@ -163,7 +165,7 @@ def _report_study(store, sid: str, args: argparse.Namespace, wall: float | None,
         print(f"study {sid} [{study['status']}] in {display_url(store.url)}")
         settings = f" ({', '.join(f'{k}={v}' for k, v in options.items())})" if options else ""
         print(f"tuned {study['mca']} with preset {study['preset']}, sampler {study['sampler']}{settings}, "
-              f"seed {study['seed']}")
+              f"seed {'none (fresh entropy)' if study['seed'] is None else study['seed']}")
         print(f"evaluations {study['n_trials']} of budget {study['budget']}"
               + (f" in {wall:.1f} s ({study['n_trials'] / wall:.1f} eval/s)" if wall else ""))
         print(f"best trial #{best['number']}: cost F = {best['cost']:.6g}, MF = {best['MF']}, "

@@ -53,6 +53,7 @@ def test_tune_human_summary_and_progress_bar(capsys):
         (["--mca", "zyro", "--budget", "3", "--preset", "AT1", "--scale", "0.5"], "scale"),
         (["--mca", "zyro", "--budget", "3", "--scale", "7"], "scale"),
         (["--mca", "zyro", "--budget", "3", "--workers", "0"], "--workers"),
+        (["--mca", "zyro", "--budget", "3", "--batch-size", "0"], "--batch-size: must be a positive integer"),
         (["--mca", "zyro", "--budget", "3", "--track", "missing.csv"], "missing.csv"),
         (["--mca", "zyro", "--budget", "3", "--sampler-option", "fs_fin"], "--sampler-option"),
         (["--mca", "zyro", "--budget", "3", "--sampler-option", "n_particles=9"],
