@@ -16,7 +16,7 @@ from typing import Any
 
 from mcas.registry import get_mca
 from mcas.tracks import csv_snapshot, resolve_track
-from tuner.cost import CostWeights, TuningProblem
+from tuner.cost import CostWeights, TuningProblem, preset_start_point
 from tuner.presets import load_tuning_preset
 from tuner.sampler import SamplerError
 from tuner.samplers import SAMPLER_NAMES, SETTING_NAMES, make_sampler
@@ -115,7 +115,7 @@ class StudyConfig:
             raise StudyConfigError(f"track_csv: {len(self.track_csv)} characters; "
                                    f"at most {MAX_TRACK_CSV_CHARS}")
         try:
-            resolve_track(self.track, self.track_csv)
+            Ts = resolve_track(self.track, self.track_csv).Ts
         except (ValueError, OSError) as exc:
             raise StudyConfigError(f"track: {exc}") from None
         if self.plant_yaml is not None and (self.plant is None or not isinstance(self.plant_yaml, str)):
@@ -137,11 +137,25 @@ class StudyConfig:
         object.__setattr__(self, "space", {str(k): dict(v) if isinstance(v, Mapping) else v
                                            for k, v in self.space.items()})
         problem = self.problem()  # validates preset, scale and overrides against the MCA
+        self._check_sample_time(problem, Ts)
         if not isinstance(self.sampler_options, Mapping):
             raise StudyConfigError("sampler_options: expected a mapping {setting: value}")
         object.__setattr__(self, "sampler_options", dict(self.sampler_options))
         if self.sampler_options:
             self._check_sampler_options(problem)
+
+    def _check_sample_time(self, problem: TuningProblem, Ts: float) -> None:
+        """Refuse a track the MCA cannot run on (the MPCs' T_mpc must be whole track samples) now,
+        rather than failing every evaluation of the budget; T_mpc is never searched, so the start
+        point's parameters decide for the whole study."""
+        spec = get_mca(self.mca)
+        if spec.check_sample_time is None:
+            return
+        params, _ = problem.mca_params(preset_start_point(problem), spec)
+        try:
+            spec.check_sample_time(params, Ts)
+        except ValueError as exc:
+            raise StudyConfigError(f"track: {exc}") from None
 
     def _check_sampler_options(self, problem: TuningProblem) -> None:
         """Known names for this sampler, JSON scalars (or a number pair), bounded counts; then the

@@ -374,6 +374,17 @@ def test_bad_uploaded_study_track_names_track_csv_and_stores_nothing(client, ext
     assert client.get("/api/studies").json()["studies"] == []
 
 
+def test_mpc_on_an_uploaded_ride_it_cannot_run_is_422_and_stores_nothing(client):
+    ride = "t[s],f_y[m/s^2]\n" + "".join(f"{i * 0.05:.2f},{math.sin(i / 10):.4f}\n" for i in range(200))
+    r = study(client, mca="MPC", preset="default", track_csv=ride, budget=4)
+    assert r.status_code == 422 and r.json()["message"].startswith("track:") and "MPC.T_mpc" in r.text, r.text
+    r = client.post("/api/sweeps", json={"mcas": ["ZyRo", "exMPCFK"], "scales": [0.4], "budget": 4,
+                                         "track_csv": ride}, headers=AUTH)
+    assert r.status_code == 422 and "exMPCFK.T_mpc" in r.text, r.text
+    assert client.get("/api/studies").json()["studies"] == []
+    assert study(client, track_csv=ride, budget=4).status_code == 202  # ZyRo runs on it
+
+
 def test_sweep_queues_one_study_per_cell_and_table(client):
     r = client.post("/api/sweeps", json={"mcas": ["ZyRo", "clg"], "scales": [0.4, 0.6], "budget": 3,
                                          "seed": 2}, headers=AUTH)

@@ -94,3 +94,20 @@ def test_frontier_reports_the_largest_k_s_with_mf_14(capsys):
     r = rows[0]
     # the start point (tuned defaults at k = 0.4) already has MF >= 14, so k_S >= ~0.4
     assert r["MF"] >= 14 and r["k_S"] >= 0.39 and r["evaluations"] == 24 and r["thesis_k_S"] == 0.92
+
+
+def test_mpc_on_a_ride_it_cannot_run_is_refused_before_the_budget(capsys, tmp_path):
+    """T_mpc = 0.125 s is not whole samples of a 20 Hz ride: the study is refused up front (exit 2,
+    naming the track and T_mpc with the nearest admissible values), not run as 2000 failures."""
+    ride = tmp_path / "ride20hz.csv"
+    ride.write_text("t[s],f_y[m/s^2]\n" + "".join(f"{i * 0.05:.2f},{1.0 if 40 < i < 120 else 0.0}\n"
+                                                   for i in range(300)))
+    db = tmp_path / "s.db"
+    for mca in ("mpc", "exmpcfk"):
+        code, out, err = run(capsys, "--mca", mca, "--budget", "2000", "--track", str(ride),
+                             "--db", f"sqlite:///{db}", "--no-progress", "--backend", "sequential")
+        assert code == 2 and out == ""
+        assert err.startswith("mcatune: error: track:") and "T_mpc" in err and "0.1 s or 0.15 s" in err
+    code, _, _ = run(capsys, "--mca", "zyro", "--budget", "2", "--track", str(ride), "--db", f"sqlite:///{db}",
+                     "--no-progress", "--backend", "sequential")
+    assert code == 0  # the same ride is fine for an MCA without an MPC step

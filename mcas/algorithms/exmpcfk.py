@@ -85,6 +85,11 @@ def _integer(p: ExMPCFKParams, name: str) -> int:
     return int(round(v))
 
 
+def check_sample_time(p: ExMPCFKParams, Ts: float) -> int:
+    """Track samples per MPC step; ExMPCFKParamError unless T_mpc is a whole number of them."""
+    return oversampling(p.T_mpc, Ts, "exMPCFK.T_mpc", ExMPCFKParamError)
+
+
 def model(T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A_d, B_d, C_d, D_d) of eq. 4.84-4.85 (state [S_y, v, φ, ω, y_ref])."""
     A = np.array([[1, T, 0, 0, 0], [0, 1, 0, 0, 0], [0, 0, 1, T, 0], [0, 0, 0, 1, 0], [0, 0, 0, 0, 1]],
@@ -161,7 +166,7 @@ def _fine(x: np.ndarray, u: np.ndarray, tau: np.ndarray | float):
 def run(target: Target, p: ExMPCFKParams) -> MCAOutput:
     """Whole track: one QP (or point location) per MPC step, exact held-input trajectory between."""
     Ts, f_y = target.Ts, target.f_y
-    ratio = oversampling(p.T_mpc, Ts, "exMPCFK.T_mpc", ExMPCFKParamError)
+    ratio = check_sample_time(p, Ts)
     ctrl = controller(p)
     A, B, _, _ = model(p.T_mpc)
     n = f_y.size
@@ -187,7 +192,7 @@ class ExMPCFKStepper:
 
     def __init__(self, p: ExMPCFKParams, Ts: float):
         self.p, self.Ts = p, Ts
-        self._ratio = oversampling(p.T_mpc, Ts, "exMPCFK.T_mpc", ExMPCFKParamError)
+        self._ratio = check_sample_time(p, Ts)
         self._ctrl = controller(p)
         self._A, self._B, _, _ = model(p.T_mpc)
         self.reset()
@@ -213,6 +218,7 @@ class ExMPCFKStepper:
 
 SPEC = MCASpec(name="exMPCFK", family="explicit MPC", thesis="4.6.2, eq. 4.81-4.88",
                params_type=ExMPCFKParams, run=run, stepper=ExMPCFKStepper,
+               check_sample_time=check_sample_time,
                description="Fang-Kemeny MPC of the tilt-coordination plant with braking law; online QP or "
                            "explicit piecewise-affine law")
 

@@ -137,6 +137,11 @@ def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
     return ParametricQP.from_terms(costs, cons), Ad, Bd
 
 
+def check_sample_time(p: MPCParams, Ts: float) -> int:
+    """Track samples per MPC step; MPCParamError unless T_mpc is a whole number of them."""
+    return oversampling(p.T_mpc, Ts, "MPC.T_mpc", MPCParamError)
+
+
 def reference_otolith(Ts: float) -> DiscreteStateSpace:
     """The vehicle's otolith f̂_V = G_O(s + A0)/(s + B0)·k·f_Vy on the track grid (Tustin)."""
     import control
@@ -157,7 +162,7 @@ class _Design:
 
     @classmethod
     def make(cls, p: MPCParams, Ts: float) -> _Design:
-        ratio = oversampling(p.T_mpc, Ts, "MPC.T_mpc", MPCParamError)
+        ratio = check_sample_time(p, Ts)
         qp, Ad, Bd = build_qp(p)
         A, B, _ = model(p)
         pairs = [discretise_zoh(A, B, m * Ts) for m in range(ratio)]
@@ -241,6 +246,6 @@ class MPCStepper:
 
 
 SPEC = MCASpec(name="MPC", family="implicit MPC (MPC*)", thesis="4.6.1, eq. 4.75-4.80",
-               params_type=MPCParams, run=run, stepper=MPCStepper,
+               params_type=MPCParams, run=run, stepper=MPCStepper, check_sample_time=check_sample_time,
                description="MPC* with input lags and the reduced Reid-Nahon vestibular model; one QP per "
                            "MPC step (DAQP, warm start)")
