@@ -58,8 +58,8 @@ def check_scale(k: float) -> float:
     return k
 
 
-def load_params_file(spec: MCASpec, path: str | Path) -> Any:
-    """Parameters from a YAML/JSON mapping {name: value} (or {params: {...}})."""
+def read_params_file(path: str | Path) -> Mapping[str, Any]:
+    """The mapping {name: value} (or {params: {...}}) of a YAML/JSON parameter file, unchecked."""
     try:
         data = yaml.safe_load(Path(path).read_text())
     except OSError as exc:
@@ -70,7 +70,12 @@ def load_params_file(spec: MCASpec, path: str | Path) -> Any:
         data = data["params"]
     if not isinstance(data, Mapping):
         raise ValueError(f"params file {path}: expected a mapping of parameter names to values")
-    return make_params(spec.params_type, data, where=f"params file {path}")
+    return data
+
+
+def load_params_file(spec: MCASpec, path: str | Path) -> Any:
+    """The parameter object of ``spec`` from a YAML/JSON parameter file (others keep their defaults)."""
+    return make_params(spec.params_type, read_params_file(path), where=f"params file {path}")
 
 
 def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = None,

@@ -67,8 +67,16 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
     if args.batch_size is not None and args.batch_size < 1:
         raise InputError(f"--batch-size: must be a positive integer, got {args.batch_size}")
     batch = args.batch_size or (1 if args.backend == "sequential" else args.workers)
+    params = {}
+    if getattr(args, "params", None):
+        from service.simulation import read_params_file
+
+        try:
+            params = read_params_file(args.params)
+        except ValueError as exc:
+            raise InputError(f"--params: {exc}") from None
     return StudyConfig(mca=mca, budget=args.budget, preset=args.preset, scale=scale, track=args.track,
-                       plant=getattr(args, "plant", None), sampler=args.sampler,
+                       plant=getattr(args, "plant", None), params=params, sampler=args.sampler,
                        sampler_options=_sampler_options(args.sampler_option or []), seed=args.seed,
                        batch_size=batch, sweep_id=sweep_id)
 
@@ -159,13 +167,16 @@ def _report_study(store, sid: str, args: argparse.Namespace, wall: float | None,
                                  "penalties": {n: best[n] for n in PENALTY_COLUMNS}},
                         "evaluations": study["n_trials"], "budget": study["budget"], "wall_s": wall,
                         "sampler": study["sampler"], "sampler_options": options, "seed": study["seed"],
-                        "preset": study["preset"], "db": display_url(store.url)})
+                        "preset": study["preset"], "held_params": study["config"].get("params") or {},
+                        "db": display_url(store.url)})
         print(dump_json(payload))
     else:
         print(f"study {sid} [{study['status']}] in {display_url(store.url)}")
         settings = f" ({', '.join(f'{k}={v}' for k, v in options.items())})" if options else ""
         print(f"tuned {study['mca']} with preset {study['preset']}, sampler {study['sampler']}{settings}, "
               f"seed {'none (fresh entropy)' if study['seed'] is None else study['seed']}")
+        if study["config"].get("params"):
+            print("held fixed " + ", ".join(f"{k}={v}" for k, v in study["config"]["params"].items()))
         print(f"evaluations {study['n_trials']} of budget {study['budget']}"
               + (f" in {wall:.1f} s ({study['n_trials'] / wall:.1f} eval/s)" if wall else ""))
         print(f"best trial #{best['number']}: cost F = {best['cost']:.6g}, MF = {best['MF']}, "
@@ -322,6 +333,8 @@ def cmd_studies_show(args: argparse.Namespace) -> int:
         print(f"  {k:<11} {study[k]}")
         if k == "sampler" and study["config"].get("sampler_options"):
             print(f"  {'settings':<11} {json.dumps(study['config']['sampler_options'])}")
+        if k == "preset" and study["config"].get("params"):
+            print(f"  {'held':<11} {json.dumps(study['config']['params'])}")
     print(f"  job         {study['job']['state']} (owner {study['job']['lease_owner']}, "
           f"attempts {study['job']['attempts']}, cancel {study['job']['cancel_requested']})")
     if study["n_trials"]:
@@ -473,6 +486,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     tun.add_argument("--mca", required=True, help="MCA name (case-insensitive)")
     tun.add_argument("--scale", type=float, default=None,
                      help="fixed outer scale k (default: the preset's; not with presets that tune k)")
+    tun.add_argument("--params", default=None, metavar="FILE",
+                     help="YAML/JSON file of MCA parameters held fixed (e.g. limits S_max, phi_max, or "
+                          "T_mpc: 0.12 for a 100 Hz ride); a searched one leaves the search space")
     _study_args(tun)
     _exec_args(tun)
     _db_arg(tun)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from mcas.algorithms.base import make_params
 from mcas.registry import get_mca
 from mcas.tracks import csv_snapshot, resolve_track
 from tuner.cost import CostWeights, TuningProblem, preset_start_point
@@ -80,6 +81,10 @@ class StudyConfig:
     start_from_preset: bool = True
     weights: Mapping[str, float] = field(default_factory=dict)
     space: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    params: Mapping[str, Any] = field(default_factory=dict)
+    """MCA parameters held at these values for the whole study (limits such as S_max or phi_max,
+    or T_mpc for a ride whose sample time does not divide 0.125 s); a searched one leaves the
+    search space."""
     name: str = ""
     sweep_id: str | None = None
 
@@ -136,6 +141,10 @@ class StudyConfig:
                                              for k, v in self.weights.items()})
         object.__setattr__(self, "space", {str(k): dict(v) if isinstance(v, Mapping) else v
                                            for k, v in self.space.items()})
+        if not isinstance(self.params, Mapping):
+            raise StudyConfigError("params: expected a mapping {parameter: value}")
+        object.__setattr__(self, "params", {str(k): v for k, v in self.params.items()})
+        object.__setattr__(self, "params", self._checked_params(spec))
         problem = self.problem()  # validates preset, scale and overrides against the MCA
         self._check_sample_time(problem, Ts)
         if not isinstance(self.sampler_options, Mapping):
@@ -155,7 +164,7 @@ class StudyConfig:
         try:
             spec.check_sample_time(params, Ts)
         except ValueError as exc:
-            raise StudyConfigError(f"track: {exc}") from None
+            raise StudyConfigError(f"track: {exc} (or hold an admissible value in params)") from None
 
     def _check_sampler_options(self, problem: TuningProblem) -> None:
         """Known names for this sampler, JSON scalars (or a number pair), bounded counts; then the
@@ -199,6 +208,11 @@ class StudyConfig:
         space = preset.space
         if self.space:
             space = self._space_with_overrides(space)
+        fixed, assumptions = dict(preset.fixed), preset.assumptions
+        if self.params:
+            space, fixed = self._hold_fixed(space, fixed)
+            held = ", ".join(f"{k}={v}" for k, v in self.params.items())
+            assumptions = (*assumptions, f"held fixed by the study (not searched): {held}")
         if self.scale is not None and "k" in space.names:
             raise StudyConfigError(f"scale: preset {self.mca}/{self.preset} tunes the outer scale k; "
                                    "leave scale empty or choose a fixed-k preset")
@@ -209,8 +223,8 @@ class StudyConfig:
             return TuningProblem(mca=self.mca, space=space, track=self.track, track_csv=self.track_csv,
                                  plant=plant,
                                  criteria=preset.criteria,
-                                 weights=weights, fixed=preset.fixed, scale=scale,
-                                 base_preset=preset.base_preset, assumptions=preset.assumptions)
+                                 weights=weights, fixed=fixed, scale=scale,
+                                 base_preset=preset.base_preset, assumptions=assumptions)
         except ValueError as exc:
             raise StudyConfigError(str(exc)) from None
 
@@ -240,6 +254,31 @@ class StudyConfig:
             except ValueError as exc:
                 raise StudyConfigError(f"{where}: {exc}") from None
         return SearchSpace(tuple(params.values()))
+
+    def _checked_params(self, spec: Any) -> dict[str, Any]:
+        """``params`` checked against the MCA (names, types, admissible ranges) and normalised to
+        the values the parameter object holds (floats, or true/false)."""
+        names = {f["name"] for f in spec.schema()}
+        for name in self.params:
+            if name == "k":
+                raise StudyConfigError("params.k: the outer scale is not an MCA parameter; use scale")
+            if name not in names:
+                raise StudyConfigError(f"params.{name}: not a parameter of {spec.name} "
+                                       f"(known: {sorted(names)})")
+            if name in self.space:
+                raise StudyConfigError(f"params.{name}: also given in space; hold it or search it, not both")
+        try:
+            held = make_params(spec.params_type, self.params, where="params")
+        except ValueError as exc:
+            raise StudyConfigError(str(exc)) from None
+        return {name: getattr(held, name) for name in self.params}
+
+    def _hold_fixed(self, space: SearchSpace, fixed: dict[str, Any]) -> tuple[SearchSpace, dict[str, Any]]:
+        """(space without the held parameters, the preset's fixed values updated by ``params``)."""
+        kept = tuple(p for p in space.params if p.name not in self.params)
+        if not kept:
+            raise StudyConfigError("params: holds every searched parameter; nothing is left to tune")
+        return SearchSpace(kept), {**fixed, **self.params}
 
     # -- storage ------------------------------------------------------------------------------
     def as_dict(self) -> dict[str, Any]:

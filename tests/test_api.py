@@ -383,6 +383,25 @@ def test_mpc_on_an_uploaded_ride_it_cannot_run_is_422_and_stores_nothing(client)
     assert r.status_code == 422 and "exMPCFK.T_mpc" in r.text, r.text
     assert client.get("/api/studies").json()["studies"] == []
     assert study(client, track_csv=ride, budget=4).status_code == 202  # ZyRo runs on it
+    r = study(client, mca="MPC", preset="default", track_csv=ride, budget=4, params={"T_mpc": 0.1})
+    assert r.status_code == 202, r.text  # 0.1 s is two samples of the ride
+    assert client.get(f"/api/studies/{r.json()['id']}").json()["config"]["params"] == {"T_mpc": 0.1}
+
+
+@pytest.mark.parametrize(("params", "message"), [
+    ({"nope": 1}, "params.nope: not a parameter of ZyRo"),
+    ({"gamma": -2}, "params.gamma: -2.0 outside its admissible range"),
+    ({"gamma": "x"}, "params.gamma"),
+    ({"gamma": True}, "params.gamma: expected a number, got True"),
+    ([1], "params"),
+])
+def test_bad_held_params_are_422_naming_the_parameter(client, params, message):
+    r = study(client, params=params)
+    assert r.status_code == 422 and message in r.json()["message"], r.text
+    r = client.post("/api/sweeps", json={"mcas": ["ZyRo"], "scales": [0.4], "budget": 4, "params": {"c": 1}},
+                    headers=AUTH)
+    assert r.status_code == 422 and "params" in r.text  # per MCA, so not a sweep field
+    assert client.get("/api/studies").json()["studies"] == []
 
 
 def test_sweep_queues_one_study_per_cell_and_table(client):

@@ -111,3 +111,28 @@ def test_mpc_on_a_ride_it_cannot_run_is_refused_before_the_budget(capsys, tmp_pa
     code, _, _ = run(capsys, "--mca", "zyro", "--budget", "2", "--track", str(ride), "--db", f"sqlite:///{db}",
                      "--no-progress", "--backend", "sequential")
     assert code == 0  # the same ride is fine for an MCA without an MPC step
+    held = tmp_path / "held.yaml"
+    held.write_text("T_mpc: 0.1\nS_max: 5\n")  # 0.1 s = 2 samples of the ride
+    code, out, err = run(capsys, "--mca", "mpc", "--budget", "3", "--seed", "0", "--track", str(ride),
+                         "--params", str(held), "--db", f"sqlite:///{db}", "--no-progress", "--backend",
+                         "sequential", "--json")
+    report = json.loads(out)
+    assert code == 0, err
+    assert report["held_params"] == {"T_mpc": 0.1, "S_max": 5.0} and "T_mpc" not in report["best"]["params"]
+    assert "held fixed by the study (not searched): T_mpc=0.1, S_max=5.0" in report["assumptions"]
+
+
+@pytest.mark.parametrize(("content", "message"), [
+    (None, "--params: params file"),
+    ("T_mpc: [0.1\n", "not valid YAML/JSON"),
+    ("- 0.1\n", "expected a mapping"),
+    ("T_mpc: 0.1\nbogus: 1\n", "error: params.bogus: not a parameter of MPC"),
+    ("T_mpc: -0.1\n", "error: params.T_mpc: -0.1 outside its admissible range"),
+])
+def test_bad_params_file_exits_2_naming_it(capsys, tmp_path, content, message):
+    path = tmp_path / "held.yaml"
+    if content is not None:
+        path.write_text(content)
+    code, out, err = run(capsys, "--mca", "mpc", "--budget", "3", "--params", str(path), "--db",
+                         f"sqlite:///{tmp_path / 's.db'}", "--no-progress", "--backend", "sequential")
+    assert code == 2 and out == "" and message in err, err

@@ -429,6 +429,15 @@ def test_form_submits_a_study_that_reaches_done(live):
     page.wait_for_function("document.querySelector('#form-status').textContent.includes('sampler_options')")
     assert "sampler_options.bogus" in page.text_content("#form-status")
     page.fill("#f-options", '{"fs_fin": 10}')
+    page.fill("#f-params", "[0.2]")
+    page.click("#f-submit")
+    page.wait_for_function("document.querySelector('#form-status').textContent.includes('held parameters')")
+    assert "held parameters: a JSON object" in page.text_content("#form-status")
+    page.fill("#f-params", '{"tilt_rate_limit": -1}')
+    page.click("#f-submit")
+    page.wait_for_function("document.querySelector('#form-status').textContent.includes('params.')")
+    assert "params.tilt_rate_limit" in page.text_content("#form-status")
+    page.fill("#f-params", '{"tilt_rate_limit": 0.05}')
     page.focus("#f-options")
     page.keyboard.press("Enter")  # the form submits from the keyboard
     link = page.wait_for_selector("#new-study-link")
@@ -436,6 +445,9 @@ def test_form_submits_a_study_that_reaches_done(live):
     page.wait_for_selector(f"tr[data-study-id='{sid}'] .status[data-status='done']", timeout=60_000)
     stored = server.http.get(f"/api/studies/{sid}").json()
     assert stored["n_trials"] == 10 and stored["config"]["sampler_options"] == {"fs_fin": 10}
+    assert stored["config"]["params"] == {"tilt_rate_limit": 0.05}
+    trials = server.http.get(f"/api/studies/{sid}/trials").json()["trials"]
+    assert {t["params"].get("tilt_rate_limit") for t in trials} == {None}  # held, so not searched
     assert page.evaluate("sessionStorage.getItem('mcatune.token')") == TOKEN
     page.screenshot(path=str(out / "jobs.png"), full_page=True)
     assert errors == []

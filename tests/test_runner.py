@@ -229,12 +229,40 @@ def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
     ("sampler_options", {"fs_fin": float("inf")}, "sampler_options.fs_fin: must be finite"),
     ("sampler_options", {"fs_fin": {"a": 1}}, "sampler_options.fs_fin: expected a number"),
     ("sampler_options", [1, 2], "sampler_options: expected a mapping"),
+    ("params", {"nope": 1}, r"params.nope: not a parameter of ZyRo \(known: \['c', 'gamma'"),
+    ("params", {"k": 0.5}, "params.k: the outer scale is not an MCA parameter; use scale"),
+    ("params", {"gamma": -1}, r"params.gamma: -1.0 outside its admissible range \[0.0, inf\]"),
+    ("params", {"gamma": "fast"}, "params.gamma: expected a number"),
+    ("params", {"q1": 1, "q2": 1, "r1": 1, "r2": 1, "c": 1, "gamma": 1}, "params: holds every searched"),
+    ("params", [1], "params: expected a mapping"),
 ])
 def test_invalid_configs_rejected_naming_the_field_and_nothing_written(db_url, field, value, needle):
     store = Store(db_url)
     with pytest.raises(StudyConfigError, match=needle):
         StudyConfig.from_mapping({**CONFIG, field: value})
     assert store.list_studies() == []
+
+
+def test_held_params_leave_the_space_and_reach_every_evaluation(db_url):
+    """A held parameter is not searched, every trial runs with its value (the stored cost is what
+    evaluate() gives with it, not with the preset's), and the assumptions say so."""
+    from tuner.cost import evaluate
+
+    config = StudyConfig.from_mapping({**CONFIG, "budget": 8, "params": {"gamma": 35, "q1": 150}})
+    problem = config.problem()
+    assert "gamma" not in problem.space.names and "q1" not in problem.space.names
+    assert dict(problem.fixed) == {"gamma": 35.0, "q1": 150.0}
+    assert "held fixed by the study (not searched): gamma=35.0, q1=150.0" in problem.assumptions
+    store = Store(db_url)
+    sid = store.create_study(config.store_fields(), config.as_dict())
+    assert run_study(store, sid).status == "done"
+    trials = store.trials(sid)
+    assert all("gamma" not in t["params"] for t in trials)
+    t = trials[3]
+    assert evaluate(problem, t["params"]).cost == pytest.approx(t["cost"], rel=1e-12)
+    unheld = StudyConfig.from_mapping({**CONFIG, "budget": 8}).problem()
+    assert evaluate(unheld, {**t["params"], "gamma": 20.0, "q1": 150.0}).cost != pytest.approx(t["cost"])
+    assert store.get_study(sid)["config"]["params"] == {"gamma": 35.0, "q1": 150.0}
 
 
 def test_cli_rejects_bad_study_without_writing(tmp_path):

@@ -118,6 +118,8 @@ def make_params(params_type: type, values: Mapping[str, Any], *, base: Any = Non
             kwargs[key] = value
             continue
         try:
+            if isinstance(value, bool):  # float(True) would pass as 1.0
+                raise TypeError
             v = float(value)
         except (TypeError, ValueError):
             raise ValueError(f"{where}.{key}: expected a number, got {value!r}") from None

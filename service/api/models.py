@@ -58,6 +58,7 @@ SamplerOptions = Annotated[
          | Annotated[list[FiniteFloat], Field(max_length=2)] | None],
     Field(max_length=MAX_PARAMS, description="sampler settings, e.g. {\"local_search_prob\": 0.05} for "
                                              "mvmo-sh (an unknown name is a 422 listing the valid ones)")]
+HeldParams = Annotated[dict[Name, FiniteFloat | bool], Field(max_length=MAX_PARAMS)]
 Space = Annotated[dict[Name, SpaceOverride],
                   Field(max_length=MAX_PARAMS, description="search ranges {param: {low, high, log}}")]
 
@@ -102,6 +103,10 @@ def build_models(settings: ApiSettings) -> ApiModels:
 
         mca: Name = Field(description="MCA name, case-insensitive (GET /api/mcas)")
         scale: Scale | None = Field(None, description="fixed outer scale k (default: the preset's)")
+        params: HeldParams | None = Field(
+            None, description="MCA parameters held at these values for the whole study (limits such as "
+                              "S_max, or T_mpc for a ride whose sample time does not divide 0.125 s); a "
+                              "searched one leaves the search space")
         name: Annotated[str, StringConstraints(max_length=200)] = ""
 
     class SweepRequest(StudyFields):

@@ -54,7 +54,8 @@ def config_from_body(body, mca: str, scale: float | None, track: tuple[str, str 
     """The ``StudyConfig`` of a body (``workers`` is the batch size unless ``batch_size`` is given)."""
     space = {k: v.model_dump() for k, v in (body.space or {}).items()}
     return StudyConfig(mca=mca, budget=body.budget, preset=body.preset, scale=scale, track=track[0],
-                       track_csv=track[1], sampler=body.sampler,
+                       track_csv=track[1], params=dict(getattr(body, "params", None) or {}),
+                       sampler=body.sampler,
                        sampler_options=dict(body.sampler_options or {}), seed=body.seed,
                        batch_size=body.batch_size or body.workers,
                        weights=dict(body.weights or {}), space=space, name=name, sweep_id=sweep_id)

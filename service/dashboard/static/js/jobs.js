@@ -58,7 +58,25 @@ function body() {
   out.track = $("f-track").value;
   const options = $("f-options").value.trim();
   if (options) out.sampler_options = options; // parsed in submit(), which reports a syntax error
+  const held = $("f-params").value.trim();
+  if (held) out.params = held;
   return out;
+}
+
+// The JSON object typed into a text field, or null after saying what is wrong and focusing the field.
+function jsonObject(text, label, example, input) {
+  let parsed = null;
+  try {
+    parsed = JSON.parse(text);
+  } catch (err) {
+    parsed = null;
+  }
+  if (parsed === null || typeof parsed !== "object" || Array.isArray(parsed)) {
+    say(`${label}: a JSON object such as ${example}`, true);
+    $(input).focus();
+    return null;
+  }
+  return parsed;
 }
 
 async function submit(ev) {
@@ -75,19 +93,12 @@ async function submit(ev) {
     $("f-budget").focus();
     return;
   }
-  if (b.sampler_options !== undefined) {
-    let parsed = null;
-    try {
-      parsed = JSON.parse(b.sampler_options);
-    } catch (err) {
-      parsed = null;
-    }
-    if (parsed === null || typeof parsed !== "object" || Array.isArray(parsed)) {
-      say('sampler settings: a JSON object such as {"fs_fin": 20}', true);
-      $("f-options").focus();
-      return;
-    }
-    b.sampler_options = parsed;
+  for (const [key, label, example, input] of [
+    ["sampler_options", "sampler settings", '{"fs_fin": 20}', "f-options"],
+    ["params", "held parameters", '{"S_max": 5}', "f-params"]]) {
+    if (b[key] === undefined) continue;
+    b[key] = jsonObject(b[key], label, example, input);
+    if (b[key] === null) return;
   }
   const upload = $("f-track-file").files[0];
   if (upload) {  // the server checks it (size, header, rows) and answers naming track_csv
