@@ -72,23 +72,25 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
         from service.simulation import read_params_file
 
         try:
-            params = read_params_file(args.params)
+            params = dict(read_params_file(args.params))
         except ValueError as exc:
             raise InputError(f"--params: {exc}") from None
+    params.update(_name_values(getattr(args, "param", None) or [], "--param"))
     return StudyConfig(mca=mca, budget=args.budget, preset=args.preset, scale=scale, track=args.track,
                        plant=getattr(args, "plant", None), params=params, sampler=args.sampler,
-                       sampler_options=_sampler_options(args.sampler_option or []), seed=args.seed,
+                       sampler_options=_name_values(args.sampler_option or [], "--sampler-option"),
+                       seed=args.seed,
                        batch_size=batch, sweep_id=sweep_id)
 
 
-def _sampler_options(items: list[str]) -> dict[str, Any]:
-    """``--sampler-option NAME=VALUE`` (repeatable); VALUE is read as JSON (1e-3, true, [0.5, 1]),
-    else kept as a string (best1bin)."""
+def _name_values(items: list[str], flag: str) -> dict[str, Any]:
+    """Repeatable ``NAME=VALUE`` options (``--sampler-option``, ``--param``); VALUE is read as JSON
+    (1e-3, true, [0.5, 1]), else kept as a string (best1bin)."""
     out: dict[str, Any] = {}
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name.strip():
-            raise InputError(f"--sampler-option: expected NAME=VALUE, got {item!r}")
+            raise InputError(f"{flag}: expected NAME=VALUE, got {item!r}")
         try:
             value = json.loads(text)
         except ValueError:
@@ -489,6 +491,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     tun.add_argument("--params", default=None, metavar="FILE",
                      help="YAML/JSON file of MCA parameters held fixed (e.g. limits S_max, phi_max, or "
                           "T_mpc: 0.12 for a 100 Hz ride); a searched one leaves the search space")
+    tun.add_argument("--param", action="append", default=None, metavar="NAME=VALUE",
+                     help="one held MCA parameter, repeatable, e.g. T_mpc=0.12; wins over --params")
     _study_args(tun)
     _exec_args(tun)
     _db_arg(tun)

@@ -120,19 +120,26 @@ def test_mpc_on_a_ride_it_cannot_run_is_refused_before_the_budget(capsys, tmp_pa
     assert code == 0, err
     assert report["held_params"] == {"T_mpc": 0.1, "S_max": 5.0} and "T_mpc" not in report["best"]["params"]
     assert "held fixed by the study (not searched): T_mpc=0.1, S_max=5.0" in report["assumptions"]
+    code, out, err = run(capsys, "--mca", "mpc", "--budget", "2", "--track", str(ride), "--params", str(held),
+                         "--param", "S_max=6", "--param", "v_max=2.5", "--db", f"sqlite:///{db}",
+                         "--no-progress", "--backend", "sequential", "--json")
+    assert code == 0, err  # --param wins over the file
+    assert json.loads(out)["held_params"] == {"T_mpc": 0.1, "S_max": 6.0, "v_max": 2.5}
 
 
-@pytest.mark.parametrize(("content", "message"), [
-    (None, "--params: params file"),
-    ("T_mpc: [0.1\n", "not valid YAML/JSON"),
-    ("- 0.1\n", "expected a mapping"),
-    ("T_mpc: 0.1\nbogus: 1\n", "error: params.bogus: not a parameter of MPC"),
-    ("T_mpc: -0.1\n", "error: params.T_mpc: -0.1 outside its admissible range"),
+@pytest.mark.parametrize(("content", "flags", "message"), [
+    (None, [], "--params: params file"),
+    ("T_mpc: [0.1\n", [], "not valid YAML/JSON"),
+    ("- 0.1\n", [], "expected a mapping"),
+    ("T_mpc: 0.1\nbogus: 1\n", [], "error: params.bogus: not a parameter of MPC"),
+    ("T_mpc: -0.1\n", [], "error: params.T_mpc: -0.1 outside its admissible range"),
+    ("T_mpc: 0.125\n", ["--param", "S_max"], "--param: expected NAME=VALUE, got 'S_max'"),
+    ("T_mpc: 0.125\n", ["--param", "S_max=true"], "params.S_max: expected a number, got True"),
 ])
-def test_bad_params_file_exits_2_naming_it(capsys, tmp_path, content, message):
+def test_bad_held_params_exit_2_naming_them(capsys, tmp_path, content, flags, message):
     path = tmp_path / "held.yaml"
     if content is not None:
         path.write_text(content)
-    code, out, err = run(capsys, "--mca", "mpc", "--budget", "3", "--params", str(path), "--db",
+    code, out, err = run(capsys, "--mca", "mpc", "--budget", "3", "--params", str(path), *flags, "--db",
                          f"sqlite:///{tmp_path / 's.db'}", "--no-progress", "--backend", "sequential")
     assert code == 2 and out == "" and message in err, err
