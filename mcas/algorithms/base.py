@@ -102,8 +102,9 @@ def make_params(params_type: type, values: Mapping[str, Any], *, base: Any = Non
                 where: str = "params") -> Any:
     """Build a parameter object from a mapping, naming any bad field.
 
-    Unknown names, non-numeric or non-finite values and values outside the
-    field's physical bounds are rejected with a ValueError naming the field.
+    Unknown names, non-numeric or non-finite values, values outside the field's
+    physical bounds and fractions for integer fields are rejected with a ValueError
+    naming the field.
     """
     names = {f.name: f for f in dataclasses.fields(params_type)}
     unknown = sorted(set(values) - set(names))
@@ -128,6 +129,8 @@ def make_params(params_type: type, values: Mapping[str, Any], *, base: Any = Non
         lo, hi = f.metadata.get("limits", (-math.inf, math.inf))
         if not lo <= v <= hi:
             raise ValueError(f"{where}.{key}: {v} outside its admissible range [{lo}, {hi}]")
+        if f.metadata.get("integer") and abs(v - round(v)) > 1e-9:
+            raise ValueError(f"{where}.{key}: expected a whole number (a horizon or count), got {v}")
         kwargs[key] = v
     obj = base if base is not None else params_type()
     return dataclasses.replace(obj, **kwargs)
