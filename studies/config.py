@@ -146,25 +146,27 @@ class StudyConfig:
         object.__setattr__(self, "params", {str(k): v for k, v in self.params.items()})
         object.__setattr__(self, "params", self._checked_params(spec))
         problem = self.problem()  # validates preset, scale and overrides against the MCA
-        self._check_sample_time(problem, Ts)
+        self._check_runnable(problem, Ts)
         if not isinstance(self.sampler_options, Mapping):
             raise StudyConfigError("sampler_options: expected a mapping {setting: value}")
         object.__setattr__(self, "sampler_options", dict(self.sampler_options))
         if self.sampler_options:
             self._check_sampler_options(problem)
 
-    def _check_sample_time(self, problem: TuningProblem, Ts: float) -> None:
-        """Refuse a track the MCA cannot run on (the MPCs' T_mpc must be whole track samples) now,
-        rather than failing every evaluation of the budget; T_mpc is never searched, so the start
-        point's parameters decide for the whole study."""
+    def _check_runnable(self, problem: TuningProblem, Ts: float) -> None:
+        """Refuse now what would fail every evaluation (MCASpec.check: e.g. a T_mpc that is not whole
+        track samples, or held horizons with Nc > Np) rather than spend the budget on it. Checked on
+        the start point; what it holds fixed (T_mpc is never searched) holds for the whole study."""
         spec = get_mca(self.mca)
-        if spec.check_sample_time is None:
+        if spec.check is None:
             return
         params, _ = problem.mca_params(preset_start_point(problem), spec)
         try:
-            spec.check_sample_time(params, Ts)
+            spec.check(params, Ts)
         except ValueError as exc:
-            raise StudyConfigError(f"track: {exc} (or hold an admissible value in params)") from None
+            if "T_mpc" in str(exc):  # the ride's sample time, not a parameter, is what does not fit
+                raise StudyConfigError(f"track: {exc} (or hold an admissible value in params)") from None
+            raise StudyConfigError(f"params: {exc}") from None
 
     def _check_sampler_options(self, problem: TuningProblem) -> None:
         """Known names for this sampler, JSON scalars (or a number pair), bounded counts; then the

@@ -404,13 +404,18 @@ def test_bad_held_params_are_422_naming_the_parameter(client, params, message):
     assert client.get("/api/studies").json()["studies"] == []
 
 
-def test_a_fractional_horizon_is_refused_before_any_evaluation(client):
+def test_held_values_the_mca_cannot_run_are_refused_before_any_evaluation(client):
     r = study(client, mca="exMPCFK", preset="default", params={"N": 3.5})
     assert r.status_code == 422, r.text
     assert r.json()["message"].startswith("params.N: expected a whole number"), r.text
     r = client.post("/api/simulate", json={"mca": "MPC", "params": {"Np": 12.2}}, headers=AUTH)
     assert r.status_code == 422 and "params.Np: expected a whole number" in r.text, r.text
     assert study(client, mca="exMPCFK", preset="default", params={"N": 3}).status_code == 202
+    r = study(client, mca="MPC", preset="default", params={"Np": 4, "Nc": 6})
+    assert r.status_code == 422, r.text
+    assert r.json()["message"].startswith("params: MPC.Nc: control horizon 6"), r.text
+    r = study(client, mca="exMPCFK", preset="default", params={"r1": 0})
+    assert r.status_code == 422 and "exMPCFK.r1/r2: input weights must be > 0" in r.text, r.text
 
 
 def test_sweep_queues_one_study_per_cell_and_table(client):

@@ -64,9 +64,10 @@ class MCASpec(Generic[P]):
     description: str = ""
     uses_plant: bool = False
     """True when ``run`` takes ``plant=`` (MCAs working in the plant's cylindrical geometry)."""
-    check_sample_time: Callable[[Any, float], None] | None = None
-    """Raises ``ValueError`` when these parameters cannot run on a track of sample time Ts (the
-    MPCs' T_mpc must be whole samples), so a study is refused before its budget is spent."""
+    check: Callable[[Any, float], None] | None = None
+    """Raises ``ValueError`` when these parameters cannot run on a track of sample time Ts: the checks
+    ``run`` makes before simulating (the MPCs' whole-sample T_mpc, integer horizons, Nc <= Np), so a
+    study is refused before its budget is spent."""
 
     @property
     def causal(self) -> bool:

@@ -90,6 +90,21 @@ def check_sample_time(p: ExMPCFKParams, Ts: float) -> int:
     return oversampling(p.T_mpc, Ts, "exMPCFK.T_mpc", ExMPCFKParamError)
 
 
+def input_weights(p: ExMPCFKParams) -> np.ndarray:
+    """[r1, r2]; ExMPCFKParamError unless both are > 0 (the QP's Hessian must be positive definite)."""
+    r = np.array([p.r1, p.r2])
+    if min(r) <= 0:
+        raise ExMPCFKParamError("exMPCFK.r1/r2: input weights must be > 0 (positive definite Hessian)")
+    return r
+
+
+def check(p: ExMPCFKParams, Ts: float) -> None:
+    """ExMPCFKParamError unless ``run`` can start: whole-sample T_mpc, integer N, r1, r2 > 0."""
+    check_sample_time(p, Ts)
+    _integer(p, "N")
+    input_weights(p)
+
+
 def model(T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A_d, B_d, C_d, D_d) of eq. 4.84-4.85 (state [S_y, v, φ, ω, y_ref])."""
     A = np.array([[1, T, 0, 0, 0], [0, 1, 0, 0, 0], [0, 0, 1, T, 0], [0, 0, 0, 1, 0], [0, 0, 0, 0, 1]],
@@ -107,9 +122,7 @@ def build_qp(p: ExMPCFKParams) -> ParametricQP:
     pred = Prediction.build(A, B, N, N)
     qx = np.array([p.q_x1, p.q_x2, p.q_x3, p.q_x4, 0.0])
     qy = np.array([p.q_y1, p.q_y2, p.q_y3])
-    r = np.array([p.r1, p.r2])
-    if min(r) <= 0:
-        raise ExMPCFKParamError("exMPCFK.r1/r2: input weights must be > 0 (positive definite Hessian)")
+    r = input_weights(p)
     I5, I2 = np.eye(5), np.eye(2)
     steps = range(N)
     costs = [pred.signal(steps, Cx=I5) + (np.tile(qx, N),),
@@ -218,7 +231,7 @@ class ExMPCFKStepper:
 
 SPEC = MCASpec(name="exMPCFK", family="explicit MPC", thesis="4.6.2, eq. 4.81-4.88",
                params_type=ExMPCFKParams, run=run, stepper=ExMPCFKStepper,
-               check_sample_time=check_sample_time,
+               check=check,
                description="Fang-Kemeny MPC of the tilt-coordination plant with braking law; online QP or "
                            "explicit piecewise-affine law")
 

@@ -111,11 +111,17 @@ def model(p: MPCParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return A, B, C
 
 
-def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
-    """QP in θ = [x (8), f̂_V ref, u_prev (2)]; returns (qp, A_d, B_d) at T_mpc."""
+def horizons(p: MPCParams) -> tuple[int, int]:
+    """(Np, Nc); MPCParamError unless both are positive integers with Nc <= Np."""
     Np, Nc = _integer(p, "Np"), _integer(p, "Nc")
     if Nc > Np:
         raise MPCParamError(f"MPC.Nc: control horizon {Nc} must not exceed the prediction horizon Np = {Np}")
+    return Np, Nc
+
+
+def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
+    """QP in θ = [x (8), f̂_V ref, u_prev (2)]; returns (qp, A_d, B_d) at T_mpc."""
+    Np, Nc = horizons(p)
     A, B, C = model(p)
     Ad, Bd = discretise_zoh(A, B, p.T_mpc)
     pred = Prediction.build(Ad, Bd, Np, Nc, n_extra=3)
@@ -140,6 +146,12 @@ def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
 def check_sample_time(p: MPCParams, Ts: float) -> int:
     """Track samples per MPC step; MPCParamError unless T_mpc is a whole number of them."""
     return oversampling(p.T_mpc, Ts, "MPC.T_mpc", MPCParamError)
+
+
+def check(p: MPCParams, Ts: float) -> None:
+    """MPCParamError unless ``run`` can start: whole-sample T_mpc and valid horizons."""
+    check_sample_time(p, Ts)
+    horizons(p)
 
 
 def reference_otolith(Ts: float) -> DiscreteStateSpace:
@@ -246,6 +258,6 @@ class MPCStepper:
 
 
 SPEC = MCASpec(name="MPC", family="implicit MPC (MPC*)", thesis="4.6.1, eq. 4.75-4.80",
-               params_type=MPCParams, run=run, stepper=MPCStepper, check_sample_time=check_sample_time,
+               params_type=MPCParams, run=run, stepper=MPCStepper, check=check,
                description="MPC* with input lags and the reduced Reid-Nahon vestibular model; one QP per "
                            "MPC step (DAQP, warm start)")
