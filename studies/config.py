@@ -158,11 +158,10 @@ class StudyConfig:
         track samples, or held horizons with Nc > Np) rather than spend the budget on it. Checked on
         the start point; what it holds fixed (T_mpc is never searched) holds for the whole study."""
         spec = get_mca(self.mca)
-        if spec.check is None:
-            return
-        params, _ = problem.mca_params(preset_start_point(problem), spec)
         try:
-            spec.check(params, Ts)
+            params, _ = problem.mca_params(preset_start_point(problem), spec)  # cross-field checks
+            if spec.check is not None:
+                spec.check(params, Ts)
         except ValueError as exc:
             if "T_mpc" in str(exc):  # the ride's sample time, not a parameter, is what does not fit
                 raise StudyConfigError(f"track: {exc} (or hold an admissible value in params)") from None
@@ -271,8 +270,8 @@ class StudyConfig:
                 raise StudyConfigError(f"params.{name}: also given in space; hold it or search it, not both")
         try:
             held = make_params(spec.params_type, self.params, where="params")
-        except ValueError as exc:
-            raise StudyConfigError(str(exc)) from None
+        except ValueError as exc:  # make_params names params.<name>; a cross-field check its class
+            raise StudyConfigError(str(exc) if str(exc).startswith("params") else f"params: {exc}") from None
         return {name: getattr(held, name) for name in self.params}
 
     def _hold_fixed(self, space: SearchSpace, fixed: dict[str, Any]) -> tuple[SearchSpace, dict[str, Any]]:
