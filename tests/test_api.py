@@ -416,6 +416,9 @@ def test_held_values_the_mca_cannot_run_are_refused_before_any_evaluation(client
     assert r.json()["message"].startswith("params: MPC.Nc: control horizon 6"), r.text
     r = study(client, mca="exMPCFK", preset="default", params={"r1": 0})
     assert r.status_code == 422 and "exMPCFK.r1/r2: input weights must be > 0" in r.text, r.text
+    r = study(client, mca="MPC", preset="default", params={"T_mpc": 1e6})  # 8e7 track samples per step
+    assert r.status_code == 422, r.text
+    assert r.json()["message"] == "params.T_mpc: 1000000.0 outside its admissible range [0.001, 2.0]", r.text
     r = study(client, mca="ADRN", preset="default", params={"p1_max": 0.5})  # p10 = 0.92 outside
     assert r.status_code == 422, r.text
     assert r.json()["message"].startswith("params: ADRNParams.p10: 0.92 outside [p1_min, p1_max]"), r.text

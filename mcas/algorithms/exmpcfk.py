@@ -43,8 +43,8 @@ class ExMPCFKParamError(ValueError):
 class ExMPCFKParams:
     """exMPCFK parameters (Tab. B.10 names).  Defaults = our tuned preset (MF ≥ 14 at k = 0.4)."""
 
-    T_mpc: float = param(0.125, "s", (0.025, 0.5), "MPC sample time T_s (multiple of the track Ts)",
-                          tune=False)
+    T_mpc: float = param(0.125, "s", (0.025, 0.5), "MPC sample time T_s (multiple of the track Ts; at most "
+                         "2 s, an mcatune bound)", limits=(0.001, 2.0), tune=False)
     N: float = param(4.0, "-", (2.0, 12.0), "prediction horizon N (steps, integer)", limits=(1.0, 50.0),
                      integer=True)
     q_y1: float = param(1.92, "-", (1e-3, 1e3), "output weight on S_y", log=True)

@@ -52,8 +52,8 @@ class MPCParamError(ValueError):
 class MPCParams:
     """MPC* parameters.  Tab. B.9 is lost: every weight is an mcatune choice (defaults tuned, MF ≥ 14)."""
 
-    T_mpc: float = param(0.125, "s", (0.025, 0.5), "MPC sample time (multiple of the track Ts; as Tab. B.10)",
-                          tune=False)
+    T_mpc: float = param(0.125, "s", (0.025, 0.5), "MPC sample time (multiple of the track Ts; as Tab. B.10; "
+                         "at most 2 s, an mcatune bound)", limits=(0.001, 2.0), tune=False)
     Np: float = param(20.0, "-", (4.0, 40.0), "prediction horizon (steps, integer)", limits=(1.0, 200.0),
                       integer=True)
     Nc: float = param(4.0, "-", (1.0, 10.0), "control horizon (free moves, integer <= Np)",
