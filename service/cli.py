@@ -7,6 +7,7 @@ parameter file) exits with code 2 and a one-line message naming the field.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import signal
 import sys
@@ -111,24 +112,44 @@ def _raise_interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+class _DropInterruptLogs(logging.Filter):
+    """Drops log records that carry a KeyboardInterrupt.
+
+    An interrupt can land while SQLAlchemy's pool hands back a connection. The pool then logs
+    "Exception during reset or similar" with a traceback, invalidates the connection and re-raises,
+    and ``main`` reports the stop in one line. The record would only add a traceback to that line.
+    """
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not (record.exc_info and isinstance(record.exc_info[1], KeyboardInterrupt))
+
+
 @contextmanager
-def _sigterm_as_interrupt(enabled: bool) -> Iterator[None]:
-    """SIGTERM (``kill``, a service manager stopping a worker) stops a run like Ctrl-C does."""
+def _interrupts_stop_the_run(enabled: bool) -> Iterator[None]:
+    """SIGTERM (``kill``, a service manager stopping a worker) stops a run like Ctrl-C does. While the
+    run lasts, library warnings go to stderr as ``mcatune: <logger>: message``, without the log
+    records of an interrupt."""
     if not enabled or threading.current_thread() is not threading.main_thread():
         yield
         return
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("mcatune: %(name)s: %(message)s"))
+    handler.addFilter(_DropInterruptLogs())
+    root = logging.getLogger()
+    root.addHandler(handler)
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        root.removeHandler(handler)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        with _sigterm_as_interrupt(args.command != "serve"):  # uvicorn handles its own signals
+        with _interrupts_stop_the_run(args.command != "serve"):  # uvicorn has its own signals and logs
             return int(args.func(args) or 0)
     except Interrupted as exc:
         print(f"mcatune: interrupted: {exc}", file=sys.stderr)

@@ -198,6 +198,26 @@ def test_ctrl_c_marks_the_study_cancelled_and_resume_is_exact(db_url):
     assert trial_key(store, sid) == expected
 
 
+def test_an_interrupt_inside_the_connection_pool_adds_no_traceback(capsys):
+    """SQLAlchemy's pool logs a traceback when Ctrl-C/SIGTERM lands while it returns a connection
+    (then re-raises); during a CLI run that record is dropped, other warnings still reach stderr."""
+    import logging
+
+    from service.cli import _interrupts_stop_the_run
+
+    pool = logging.getLogger("sqlalchemy.pool.impl.QueuePool")
+    with _interrupts_stop_the_run(True):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            pool.error("Exception during reset or similar", exc_info=True)
+        pool.warning("pool is tired")
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "reset or similar" not in err
+    assert err == "mcatune: sqlalchemy.pool.impl.QueuePool: pool is tired\n"
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored
+
+
 def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
     ref_store, ref_sid = reference(db_url, budget=120)
     expected = trial_key(ref_store, ref_sid)
