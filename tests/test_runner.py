@@ -206,6 +206,7 @@ def test_an_interrupt_inside_the_connection_pool_adds_no_traceback(capsys):
     from service.cli import _interrupts_stop_the_run
 
     pool = logging.getLogger("sqlalchemy.pool.impl.QueuePool")
+    before = signal.getsignal(signal.SIGTERM), list(logging.getLogger().handlers)
     with _interrupts_stop_the_run(True):
         try:
             raise KeyboardInterrupt
@@ -215,7 +216,7 @@ def test_an_interrupt_inside_the_connection_pool_adds_no_traceback(capsys):
     err = capsys.readouterr().err
     assert "Traceback" not in err and "reset or similar" not in err
     assert err == "mcatune: sqlalchemy.pool.impl.QueuePool: pool is tired\n"
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored
+    assert (signal.getsignal(signal.SIGTERM), logging.getLogger().handlers) == before  # restored
 
 
 def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
