@@ -102,3 +102,39 @@ def test_worker_crash_outside_evaluate_fails_the_chunk(ray_cluster, problem, kin
         evs = backend.map(problem, params)
     assert [e.status for e in evs] == ["failed"] * 3
     assert all("worker error" in e.error and "TypeError" in e.error for e in evs)
+
+
+def test_sigterm_stops_a_ray_worker_and_hands_its_study_back(ray_cluster, tmp_path):
+    """ray.init installs a SIGTERM handler that calls sys.exit; the backend keeps the CLI's, so a
+    worker on the Ray backend stopped by kill still hands its study back to the queue (exit 130)."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from studies.config import StudyConfig
+    from studies.store import Store
+
+    db = f"sqlite:///{tmp_path / 'ray.db'}"
+    store = Store(db)
+    cfg = StudyConfig.from_mapping({"mca": "zyro", "preset": "AT2", "budget": 400, "seed": 3,
+                                    "batch_size": 2})
+    sid = store.create_study(cfg.store_fields(), cfg.as_dict())
+    address = ray.get_runtime_context().gcs_address  # the module's cluster: no second one
+    proc = subprocess.Popen([sys.executable, "-m", "service.cli", "worker", "--once", "--backend", "ray",
+                             "--workers", "2", "--ray-address", address, "--name", "rw", "--db", db],
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"}, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while store.n_trials(sid) < 2 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    assert store.n_trials(sid) >= 2, proc.communicate(timeout=60)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert json.loads(out.splitlines()[-1])["status"] == "released"
+    assert "back in the queue" in err and "Traceback" not in err
+    s = store.get_study(sid)
+    assert s["status"] == "queued" and s["job"]["state"] == "queued" and s["n_trials"] < 400

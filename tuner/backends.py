@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import os
 import signal
+import threading
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -194,6 +195,19 @@ class ProcessPoolBackend(Backend):
             self._pool = None
 
 
+def _init_keeping_sigterm(ray: Any, **kwargs: Any) -> None:
+    """``ray.init`` without its SIGTERM handler. ``ray.init`` installs one that calls ``sys.exit``,
+    which would replace the caller's handler: a worker stopped by ``kill`` could then no longer
+    hand its study back to the queue."""
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGTERM) if main else None
+    try:
+        ray.init(**kwargs)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
 class RayBackend(Backend):
     """Evaluations as Ray tasks on a local or remote cluster.
 
@@ -222,10 +236,8 @@ class RayBackend(Backend):
             import ray
 
             if not ray.is_initialized():
-                if self.address:
-                    ray.init(address=self.address, include_dashboard=False, log_to_driver=False)
-                else:
-                    ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+                where = {"address": self.address} if self.address else {"num_cpus": self.workers}
+                _init_keeping_sigterm(ray, **where, include_dashboard=False, log_to_driver=False)
                 self._started = True
             self._ray = ray
             self._remote = ray.remote(num_cpus=1, max_retries=0)(evaluate_chunk)
