@@ -420,23 +420,19 @@ def test_form_submits_a_study_that_reaches_done(live):
     assert "Authorization" in page.text_content("#form-status")
     page.fill("#f-token", TOKEN)
     assert "archive_size" in page.text_content("#f-options-hint")  # mvmo's setting names
-    page.fill("#f-options", "{fs_fin: 10}")
-    page.click("#f-submit")
-    page.wait_for_selector("#form-status.error")
-    assert "sampler settings: a JSON object" in page.text_content("#form-status")
-    page.fill("#f-options", '{"bogus": 1}')
-    page.click("#f-submit")
-    page.wait_for_function("document.querySelector('#form-status').textContent.includes('sampler_options')")
-    assert "sampler_options.bogus" in page.text_content("#form-status")
-    page.fill("#f-options", '{"fs_fin": 10}')
-    page.fill("#f-params", "[0.2]")
-    page.click("#f-submit")
-    page.wait_for_function("document.querySelector('#form-status').textContent.includes('held parameters')")
-    assert "held parameters: a JSON object" in page.text_content("#form-status")
-    page.fill("#f-params", '{"tilt_rate_limit": -1}')
-    page.click("#f-submit")
-    page.wait_for_function("document.querySelector('#form-status').textContent.includes('params.')")
-    assert "params.tilt_rate_limit" in page.text_content("#form-status")
+    for field, text, message in [  # each bad entry is named in the status line, nothing is queued
+            ("#f-options", "{fs_fin: 10}", "sampler settings: a JSON object"),
+            ("#f-options", '{"bogus": 1}', "sampler_options.bogus"),
+            ("#f-options", '{"fs_fin": 10}', None),
+            ("#f-params", "[0.2]", "held parameters: a JSON object"),
+            ("#f-params", '{"tilt_rate_limit": -1}', "params.tilt_rate_limit")]:
+        page.fill(field, text)
+        if message is None:
+            continue
+        page.click("#f-submit")
+        page.wait_for_function("m => document.querySelector('#form-status').textContent.includes(m)",
+                               arg=message)
+        assert "error" in page.get_attribute("#form-status", "class")
     page.fill("#f-params", '{"tilt_rate_limit": 0.05}')
     page.focus("#f-options")
     page.keyboard.press("Enter")  # the form submits from the keyboard
