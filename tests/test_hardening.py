@@ -434,3 +434,46 @@ def test_postgres_down_answers_503_everywhere_and_recovers(own_pg):
             time.sleep(0.2)
         assert c.get(f"/api/studies/{sid}").status_code == 200
         assert c.post("/api/studies", json=body(), headers=AUTH).status_code == 202
+
+
+# -- 4: a stalled database: the other endpoints answer at once, its own requests 503 in bounded time
+def _cluster_pids(pg: OwnPostgres) -> list[int]:
+    """The postmaster and every backend of the throwaway cluster."""
+    main_pid = int((pg.dir / "data" / "postmaster.pid").read_text().split()[0])
+    kids = subprocess.run(["pgrep", "-P", str(main_pid)], capture_output=True, text=True).stdout.split()
+    return [main_pid, *map(int, kids)]
+
+
+def test_a_stalled_postgres_leaves_other_endpoints_fast_and_answers_503_in_time(procs, tmp_path, own_pg):
+    import signal
+    from concurrent.futures import ThreadPoolExecutor
+
+    base = serve(procs, tmp_path, own_pg.url, MCATUNE_API_RESPONSE_TIMEOUT_S="3")
+    sid = httpx.post(f"{base}/api/studies", json=body(), headers=AUTH, timeout=10).json()["id"]
+    assert httpx.get(f"{base}/api/studies/{sid}", timeout=10).status_code == 200
+    pids = _cluster_pids(own_pg)
+    for pid in pids:  # the server stops answering, its TCP connections stay open
+        os.kill(pid, signal.SIGSTOP)
+    try:
+        with ThreadPoolExecutor(1) as pool:
+            t0 = time.monotonic()
+            stalled = pool.submit(httpx.get, f"{base}/api/studies/{sid}", timeout=20)
+            time.sleep(0.5)
+            others = {p: httpx.get(base + p, timeout=5, follow_redirects=True) for p in
+                      ("/api/tracks", "/api/mcas", "/dashboard/")}
+            others_s = time.monotonic() - t0 - 0.5
+            answer = stalled.result(timeout=20)
+            answer_s = time.monotonic() - t0
+        health = httpx.get(f"{base}/api/health", timeout=20)
+    finally:
+        for pid in pids:
+            os.kill(pid, signal.SIGCONT)
+    assert {p: r.status_code for p, r in others.items()} == dict.fromkeys(others, 200)
+    assert others_s < 2.0, others_s
+    assert answer.status_code == 503 and answer.headers["Retry-After"] == "5", answer.text
+    assert "response_timeout_s" in answer.json()["message"] and 2.5 < answer_s < 10, answer_s
+    assert health.status_code == 503
+    deadline = time.monotonic() + 30
+    while httpx.get(f"{base}/api/health", timeout=10).status_code != 200 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert httpx.get(f"{base}/api/studies/{sid}", timeout=10).status_code == 200

@@ -10,11 +10,16 @@
   ``X-Content-Type-Options: nosniff``; a request whose ``Host`` is not an allowed name is a 400
   (a DNS-rebinding page in the lab's browser then cannot read the open API).
 * :class:`StreamSlots` caps the open event streams, in total (503) and per client address (429).
+* :class:`ResponseDeadline` answers 503 when a request has not begun its answer within
+  ``response_timeout_s``: a stalled database (a PostgreSQL server that stopped answering keeps its
+  TCP connection open, so no client-side timeout fires) costs its own requests a bounded wait.
 """
 
 from __future__ import annotations
 
+import asyncio
 import dataclasses
+import logging
 import os
 from collections import Counter
 from collections.abc import Callable, Mapping
@@ -26,6 +31,8 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from service.api.errors import problem
 from studies.store import StoreError, is_unavailable
+
+log = logging.getLogger("mcatune.api")
 
 LOOPBACK_HOSTS = ("localhost", "127.0.0.1", "[::1]", "testserver")
 """Hosts allowed by default: the loopback names, and the name Starlette's TestClient sends
@@ -54,7 +61,9 @@ class Limits:
     ``Retry-After``, so streams never starve the other endpoints.  ``retry_after_s`` (5 s) is
     the ``Retry-After`` of those answers and of a database that is locked or down.
     ``db_busy_timeout_s`` (5 s): how long a SQLite write of the API waits for the lock before
-    answering 503.  ``allowed_hosts``: ``Host`` names accepted (``*`` accepts any).
+    answering 503.  ``response_timeout_s`` (30 s): a request whose answer has not begun by then
+    gets 503 with ``Retry-After`` (an event stream begins at once and is not cut).
+    ``allowed_hosts``: ``Host`` names accepted (``*`` accepts any).
     """
 
     request_timeout_s: float = 10.0
@@ -63,6 +72,7 @@ class Limits:
     max_event_streams_per_client: int = 64
     retry_after_s: int = 5
     db_busy_timeout_s: float = 5.0
+    response_timeout_s: float = 30.0
     allowed_hosts: tuple[str, ...] = LOOPBACK_HOSTS
 
     def __post_init__(self) -> None:
@@ -73,7 +83,7 @@ class Limits:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise LimitsError(f"{name}: must be a positive integer, got {v!r}")
-        for name in ("request_timeout_s", "db_busy_timeout_s"):
+        for name in ("request_timeout_s", "db_busy_timeout_s", "response_timeout_s"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < float("inf"):
                 raise LimitsError(f"{name}: must be a positive finite number of seconds, got {v!r}")
@@ -112,6 +122,7 @@ class Limits:
             "address (503 / 429 beyond; max_event_streams, max_event_streams_per_client)",
             f"a locked or unreachable database answers 503 with Retry-After: {self.retry_after_s} "
             f"(SQLite writes wait {self.db_busy_timeout_s:g} s for the lock; db_busy_timeout_s)",
+            f"a request not answered within {self.response_timeout_s:g} s gets 503 (response_timeout_s)",
             "Host header must be one of " + ", ".join(self.allowed_hosts) + " (allowed_hosts)",
         )
 
@@ -170,6 +181,53 @@ class SecurityHeaders:
         await self.app(scope, receive, with_headers)
 
 
+class ResponseDeadline:
+    """Pure ASGI middleware: 503 + ``Retry-After`` when the answer has not begun within ``timeout_s``.
+
+    The late handler keeps running in the background (a thread blocked on a socket cannot be
+    interrupted) and whatever it sends afterwards is dropped; the 503 closes the connection.
+    """
+
+    def __init__(self, app, timeout_s: float, retry_after_s: int) -> None:
+        self.app, self.timeout_s, self.retry_after_s = app, timeout_s, retry_after_s
+        self.late: set[asyncio.Task] = set()
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started, dropped = asyncio.Event(), asyncio.Event()
+
+        async def guarded_send(message) -> None:
+            if not dropped.is_set():
+                if message["type"] == "http.response.start":
+                    started.set()
+                await send(message)
+
+        task = asyncio.ensure_future(self.app(scope, receive, guarded_send))
+        begun = asyncio.ensure_future(started.wait())
+        await asyncio.wait({task, begun}, timeout=self.timeout_s, return_when=asyncio.FIRST_COMPLETED)
+        begun.cancel()
+        if started.is_set() or task.done():
+            await task
+            return
+        dropped.set()
+        self.late.add(task)
+        task.add_done_callback(self._forget)
+        log.warning("%s %s: no answer within %g s (response_timeout_s); answered 503", scope["method"],
+                    scope["path"], self.timeout_s)
+        late = problem(503, "no answer in time",
+                       f"server: no answer within {self.timeout_s:g} s (response_timeout_s; a stalled "
+                       f"database?); retry in {self.retry_after_s} s",
+                       headers={"Retry-After": str(self.retry_after_s), "Connection": "close"})
+        await late(scope, receive, send)
+
+    def _forget(self, task: asyncio.Task) -> None:
+        self.late.discard(task)
+        if not task.cancelled() and task.exception() is not None:
+            log.warning("a request answered 503 after response_timeout_s failed later: %r", task.exception())
+
+
 def _database_faults(app: FastAPI, limits: Limits) -> None:
     unexpected = app.exception_handlers.get(Exception)
 
@@ -200,4 +258,6 @@ def install_guards(app: FastAPI, limits: Limits) -> None:
     _database_faults(app, limits)
     if "*" not in limits.allowed_hosts:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=list(limits.allowed_hosts))
+    app.add_middleware(ResponseDeadline, timeout_s=limits.response_timeout_s,
+                       retry_after_s=limits.retry_after_s)
     app.add_middleware(SecurityHeaders)
