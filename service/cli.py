@@ -61,6 +61,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(formatting.comparison_table(rides))
         for name, error in not_run.items():
             print(f"not run: {name}: {error}")
+        n = len({a for r in rides for a in r.as_dict()["assumptions"]})
+        print(f"\n{n} assumptions in force for these rides (the decisions where the thesis is silent); "
+              "--json lists them per MCA")
     for path, what in ((args.plot, "plot"), (args.export, "RSI trajectory")):
         if path and not args.json:
             print(f"{what} written to {path}")

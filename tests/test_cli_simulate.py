@@ -49,6 +49,9 @@ def test_all_prints_one_row_per_mca(capsys):
     assert code == 0
     rows = json.loads(out)
     assert [r["mca"] for r in rows] == mca_names()
+    assert all(any("workspace" in a for a in r["assumptions"]) for r in rows)
+    code, out, _ = run_cli(capsys, "simulate", "--mca", "all")
+    assert code == 0 and out.rstrip().endswith("--json lists them per MCA")
 
 
 def test_plot_and_export_write_files(capsys, tmp_path):
