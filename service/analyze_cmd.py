@@ -79,6 +79,8 @@ def human_report(d: dict[str, Any]) -> str:
                      f"{100 * c['perceived_share_above']:.1f}"])
     lines.append(formatting.table(["channel", "model", "delta", "phys max", "phys rms", "phys >d %",
                                    "perc max", "perc rms", "perc >d %"], rows))
+    lines += ["", f"{len(d['assumptions'])} assumptions in force (the decisions where the thesis is silent); "
+                  "--json lists them"]
     return "\n".join(lines)
 
 

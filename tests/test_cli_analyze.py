@@ -51,6 +51,7 @@ def test_human_report_and_plot(capsys, tmp_path):
     code, out, _ = run_cli(capsys, "analyze", "--mca", "OpS", "--plot", str(png), "--thresholds", "Benson")
     assert code == 0
     assert "Sinacori/Schroeder at 1 rad/s" in out and "Zaichik lateral" in out and "perc max" in out
+    assert "assumptions in force" in out and "--json lists them" in out
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
 
 
