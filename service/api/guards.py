@@ -184,48 +184,53 @@ class SecurityHeaders:
 class ResponseDeadline:
     """Pure ASGI middleware: 503 + ``Retry-After`` when the answer has not begun within ``timeout_s``.
 
-    The late handler keeps running in the background (a thread blocked on a socket cannot be
-    interrupted) and whatever it sends afterwards is dropped; the 503 closes the connection.
+    A timer per request (no extra task): when it fires before the handler has started its answer,
+    the 503 is sent and closes the connection; the late handler keeps running (a thread blocked on
+    a socket cannot be interrupted) and whatever it sends or raises afterwards is dropped.
     """
 
     def __init__(self, app, timeout_s: float, retry_after_s: int) -> None:
         self.app, self.timeout_s, self.retry_after_s = app, timeout_s, retry_after_s
-        self.late: set[asyncio.Task] = set()
+        self.answering: set[asyncio.Task] = set()
 
     async def __call__(self, scope, receive, send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        started, dropped = asyncio.Event(), asyncio.Event()
+        state = {"started": False, "late": False}
 
         async def guarded_send(message) -> None:
-            if not dropped.is_set():
-                if message["type"] == "http.response.start":
-                    started.set()
+            if not state["late"]:
+                state["started"] = state["started"] or message["type"] == "http.response.start"
                 await send(message)
 
-        task = asyncio.ensure_future(self.app(scope, receive, guarded_send))
-        begun = asyncio.ensure_future(started.wait())
-        await asyncio.wait({task, begun}, timeout=self.timeout_s, return_when=asyncio.FIRST_COMPLETED)
-        begun.cancel()
-        if started.is_set() or task.done():
-            await task
-            return
-        dropped.set()
-        self.late.add(task)
-        task.add_done_callback(self._forget)
-        log.warning("%s %s: no answer within %g s (response_timeout_s); answered 503", scope["method"],
-                    scope["path"], self.timeout_s)
-        late = problem(503, "no answer in time",
-                       f"server: no answer within {self.timeout_s:g} s (response_timeout_s; a stalled "
-                       f"database?); retry in {self.retry_after_s} s",
-                       headers={"Retry-After": str(self.retry_after_s), "Connection": "close"})
-        await late(scope, receive, send)
+        async def answer_late() -> None:
+            if state["started"]:
+                return
+            state["late"] = True
+            log.warning("%s %s: no answer within %g s (response_timeout_s); answered 503", scope["method"],
+                        scope["path"], self.timeout_s)
+            await problem(503, "no answer in time",
+                          f"server: no answer within {self.timeout_s:g} s (response_timeout_s; a stalled "
+                          f"database?); retry in {self.retry_after_s} s",
+                          headers={"Retry-After": str(self.retry_after_s), "Connection": "close"},
+                          )(scope, receive, send)
 
-    def _forget(self, task: asyncio.Task) -> None:
-        self.late.discard(task)
-        if not task.cancelled() and task.exception() is not None:
-            log.warning("a request answered 503 after response_timeout_s failed later: %r", task.exception())
+        def fire() -> None:
+            task = asyncio.ensure_future(answer_late())
+            self.answering.add(task)
+            task.add_done_callback(self.answering.discard)
+
+        timer = asyncio.get_running_loop().call_later(self.timeout_s, fire)
+        try:
+            await self.app(scope, receive, guarded_send)
+        except Exception as exc:
+            if not state["late"]:
+                raise
+            log.warning("%s %s, answered 503 after response_timeout_s, failed later: %r", scope["method"],
+                        scope["path"], exc)
+        finally:
+            timer.cancel()
 
 
 def _database_faults(app: FastAPI, limits: Limits) -> None:
