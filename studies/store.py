@@ -319,16 +319,29 @@ class Store:
                      limit: int | None = None, config: bool = True) -> list[dict]:
         """Studies in creation order, paged in SQL (``offset``, ``limit``); ``config=False`` leaves out
         the stored configuration (and its track CSV), which a list or a table never needs."""
-        if offset < 0 or (limit is not None and limit < 0):
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
-        cols = study.c if config else SUMMARY_COLUMNS
-        q = self._filtered(select(*cols), sweep_id, status).order_by(study.c.created_at, study.c.id)
-        q = q.offset(offset).limit(limit) if offset or limit is not None else q
+        q = self._page(select(*(study.c if config else SUMMARY_COLUMNS)), sweep_id, status, offset, limit)
         with self.engine.connect() as conn:
             rows = [dict(r) for r in conn.execute(q).mappings()]
             if config:
                 track_texts.restore(conn, [r["config"] for r in rows])
         return rows
+
+    def study_page(self, *, sweep_id: str | None = None, status: str | None = None, offset: int = 0,
+                   limit: int = 100) -> tuple[list[dict], int]:
+        """One page of the list without configurations, and how many studies the filter matches, on
+        one connection (what ``GET /api/studies`` answers, polled by the dashboard)."""
+        q = self._page(select(*SUMMARY_COLUMNS), sweep_id, status, offset, limit)
+        with self.engine.connect() as conn:
+            rows = [dict(r) for r in conn.execute(q).mappings()]
+            total = conn.execute(self._filtered(select(func.count()).select_from(study), sweep_id,
+                                                status)).scalar_one()
+        return rows, total
+
+    def _page(self, q, sweep_id: str | None, status: str | None, offset: int, limit: int | None):
+        if offset < 0 or (limit is not None and limit < 0):
+            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+        q = self._filtered(q, sweep_id, status).order_by(study.c.created_at, study.c.id)
+        return q.offset(offset).limit(limit) if offset or limit is not None else q
 
     def study_rows(self, ids: Sequence[str]) -> dict[str, dict]:
         """{id: list row} of the given studies (unknown ids are absent): one query per 500 ids."""
@@ -338,11 +351,6 @@ class Store:
                 q = select(*SUMMARY_COLUMNS).where(study.c.id.in_(ids[i:i + 500]))
                 out.update({r["id"]: dict(r) for r in conn.execute(q).mappings()})
         return out
-
-    def count_studies(self, *, sweep_id: str | None = None, status: str | None = None) -> int:
-        with self.engine.connect() as conn:
-            return conn.execute(self._filtered(select(func.count()).select_from(study), sweep_id,
-                                               status)).scalar_one()
 
     def set_status(self, study_id: str, status: str, error: str | None = None,
                    conn: Connection | None = None) -> None:

@@ -2,7 +2,9 @@
 needs from here, so a test swaps any of them with ``app.dependency_overrides``.
 
 ``create_app`` puts them on ``app.state``; nothing lives at module level.  No ``from __future__
-import annotations``: FastAPI must see the annotations as objects.
+import annotations``: FastAPI must see the annotations as objects.  They are ``async def`` because
+they only read ``app.state``: FastAPI runs a plain ``def`` dependency in its thread pool, a hop per
+dependency per request.
 """
 
 from typing import Any
@@ -13,18 +15,18 @@ from service.api.settings import ApiSettings
 from studies.store import Store
 
 
-def get_settings(request: Request) -> ApiSettings:
+async def get_settings(request: Request) -> ApiSettings:
     return request.app.state.settings
 
 
-def get_store(request: Request) -> Store:
+async def get_store(request: Request) -> Store:
     return request.app.state.store
 
 
-def get_catalog(request: Request) -> Any:
+async def get_catalog(request: Request) -> Any:
     return request.app.state.catalog
 
 
-def get_simulation_limiter(request: Request) -> Any:
+async def get_simulation_limiter(request: Request) -> Any:
     """The app's bound on concurrent ``POST /api/simulate`` rides (``max_concurrent_simulations``)."""
     return request.app.state.simulation_limiter

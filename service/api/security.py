@@ -63,9 +63,10 @@ def ensure_token_file(path: Path) -> tuple[str, bool]:
 _bearer = HTTPBearer(auto_error=False, description="MCATUNE_TOKEN (printed once by mcatune serve)")
 
 
-def require_token(settings: Annotated[ApiSettings, Depends(get_settings)],
+async def require_token(settings: Annotated[ApiSettings, Depends(get_settings)],
                   credentials: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)]) -> None:
-    """The dependency of every write: lets a request through only with ``Authorization: Bearer <token>``."""
+    """The dependency of every write: lets a request through only with ``Authorization: Bearer <token>``
+    (``async``: a constant-time compare, no I/O, so no thread-pool hop)."""
     if credentials is None or credentials.scheme.lower() != "bearer":
         raise HTTPException(401, "Authorization: missing bearer token (writes need MCATUNE_TOKEN)",
                             headers={"WWW-Authenticate": "Bearer"})

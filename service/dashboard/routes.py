@@ -102,7 +102,7 @@ router = APIRouter(tags=["dashboard"])
 StoreDep = Annotated[Store, Depends(get_store)]
 
 
-def get_dashboard_settings(request: Request) -> DashboardSettings:
+async def get_dashboard_settings(request: Request) -> DashboardSettings:
     return request.app.state.dashboard
 
 

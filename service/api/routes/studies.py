@@ -11,6 +11,7 @@ server's limits (``build_models``).
 import uuid
 from typing import Annotated, Any
 
+import anyio
 from fastapi import APIRouter, Depends, Header, HTTPException, Path, Query
 
 from service.api.deps import get_settings, get_store
@@ -102,7 +103,7 @@ def get_or_404(store: Store, study_id: str) -> dict[str, Any]:
         raise HTTPException(404, f"study_id: unknown study {study_id!r}") from None
 
 
-def page_limit(settings: SettingsDep, limit: Limit = 100) -> int:
+async def page_limit(settings: SettingsDep, limit: Limit = 100) -> int:
     """``limit`` of a paged list, at most ``max_page_size``."""
     if limit > settings.max_page_size:
         raise InputProblem("limit", f"at most {settings.max_page_size} rows per page, got {limit}")
@@ -157,12 +158,13 @@ router = APIRouter(prefix="/api", tags=["studies"])
 
 
 @router.get("/studies", response_model=StudyList)
-def list_studies(store: StoreDep, limit: PageLimit, status: StudyStatus | None = None,
-                 sweep_id: SweepId = None, offset: Offset = 0) -> StudyList:
-    """Studies in creation order, optionally of one status or sweep; paged."""
-    rows = store.list_studies(sweep_id=sweep_id, status=status, offset=offset, limit=limit, config=False)
-    return StudyList(total=store.count_studies(sweep_id=sweep_id, status=status), offset=offset,
-                     studies=[study_summary(row) for row in rows])
+async def list_studies(store: StoreDep, limit: PageLimit, status: StudyStatus | None = None,
+                       sweep_id: SweepId = None, offset: Offset = 0) -> StudyList:
+    """Studies in creation order, optionally of one status or sweep; paged.  (``async``: the store
+    is read in one thread-pool call, not one for the route and one for its answer.)"""
+    rows, total = await anyio.to_thread.run_sync(
+        lambda: store.study_page(sweep_id=sweep_id, status=status, offset=offset, limit=limit))
+    return StudyList(total=total, offset=offset, studies=[study_summary(row) for row in rows])
 
 
 @router.get("/studies/{study_id}", response_model=StudyDetail, responses=NOT_FOUND)
