@@ -40,3 +40,25 @@ def db_url(request, tmp_path):
 def _private_default_db(tmp_path, monkeypatch):
     """Commands without --db write to a per-test SQLite file, never to ./mcatune.db."""
     monkeypatch.setenv("MCATUNE_DB", f"sqlite:///{tmp_path / 'default.db'}")
+
+
+def skipped_services(reasons: list[str]) -> list[str]:
+    """One line per missing service that made tests skip, saying how to provide it."""
+    pg = sum("PostgreSQL" in r for r in reasons)
+    browser = sum("chromium" in r or "playwright" in r for r in reasons)
+    lines = []
+    if pg:
+        lines.append(f"{pg} PostgreSQL tests skipped: `sudo bash .ci/postgres.sh` starts a server and "
+                     "prints its URL; export MCATUNE_TEST_PG_URL=<that URL> (the outage tests also need "
+                     "initdb/pg_ctl)")
+    if browser:
+        lines.append(f"{browser} browser tests skipped: `sudo apt-get install chromium` (Playwright drives "
+                     "/usr/bin/chromium; never `playwright install`)")
+    return lines
+
+
+def pytest_terminal_summary(terminalreporter):
+    reports = terminalreporter.stats.get("skipped", [])
+    reasons = [str(r.longrepr[2]) if isinstance(r.longrepr, tuple) else str(r.longrepr) for r in reports]
+    for line in skipped_services(reasons):
+        terminalreporter.write_line("mcatune: " + line, yellow=True)

@@ -95,3 +95,17 @@ def test_links_in_the_readme_point_at_files_that_exist():
     for target in re.findall(r"\]\(([^)#]+)\)", README):
         if not target.startswith("http"):
             assert (ROOT / target).exists(), target
+
+
+def test_skipped_service_tests_are_named_with_how_to_run_them():
+    from conftest import skipped_services
+
+    reasons = ["no PostgreSQL server (set MCATUNE_TEST_PG_URL)"] * 3 + [
+        "/usr/bin/chromium is missing (apt-get install -y chromium)", "an unrelated reason"]
+    pg, browser = skipped_services(reasons)
+    assert pg.startswith("3 PostgreSQL tests skipped") and ".ci/postgres.sh" in pg
+    assert "MCATUNE_TEST_PG_URL" in pg
+    assert browser.startswith("1 browser tests skipped") and "apt-get install chromium" in browser
+    assert skipped_services(["an unrelated reason"]) == []
+    promise = "tests are **skipped** (pytest's summary says so, and how to provide them)"
+    assert promise in " ".join(README.split())
