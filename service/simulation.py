@@ -12,7 +12,7 @@ from pydantic import ConfigDict, TypeAdapter, ValidationError
 
 import criteria
 from mcas.algorithms.base import MCASpec, make_params
-from mcas.errors import FieldError
+from mcas.errors import FieldError, names
 from mcas.plant.profile import PlantProfile, load_plant_profile
 from mcas.registry import get_mca
 from mcas.tracks import get_track
@@ -54,6 +54,20 @@ def load_params_file(spec: MCASpec, path: str | Path) -> Any:
     return make_params(spec.params_type, read_params_file(path), where=f"params file {path}")
 
 
+def parameter_preset(spec: MCASpec, name: str) -> Any:
+    """``spec.preset(name)``; the name of a tuning preset (``AT1``) gets an error that says where it
+    belongs, since both kinds are called presets."""
+    if name in spec.presets():
+        return spec.preset(name)
+    from tuner.presets import tuning_preset_names
+
+    known = names(sorted(spec.presets()))
+    if name in tuning_preset_names(spec.name):
+        raise FieldError("preset", f"{name!r} is a tuning preset of {spec.name} (mcatune tune --preset "
+                                   f"{name}); parameter presets: {known}")
+    raise FieldError("preset", f"unknown preset {name!r} for {spec.name}; known: {known}")
+
+
 def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = None,
                params_file: str | None = None, track: str | Track = "s-curve",
                plant: PlantProfile | str | None = None, profile: str = "default") -> ScoredRide:
@@ -65,7 +79,7 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
             params, preset = load_params_file(spec, params_file), f"file:{params_file}"
         else:
             preset = preset or "default"
-            params = spec.preset(preset)
+            params = parameter_preset(spec, preset)
     try:
         tr = get_track(track) if isinstance(track, str) else track
     except OSError as exc:

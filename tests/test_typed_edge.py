@@ -165,3 +165,13 @@ def test_an_unknown_preset_lists_the_presets_as_words(capsys):
     assert main(["simulate", "--mca", "zyro", "--preset", "nope"]) == 2
     err = capsys.readouterr().err
     assert "known: default, " in err and "['" not in err
+
+
+def test_a_tuning_preset_given_as_a_parameter_preset_says_where_it_belongs(client, capsys):
+    code = main(["simulate", "--mca", "zyro", "--preset", "AT1"])
+    err = capsys.readouterr().err
+    assert code == 2 and "preset: 'AT1' is a tuning preset of ZyRo (mcatune tune --preset AT1)" in err
+    assert "parameter presets: default" in err
+    r = client.post("/api/simulate", json={"mca": "ZyRo", "preset": "AT1"}, headers=AUTH)
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "preset"]
+    assert "tuning preset" in r.json()["message"]

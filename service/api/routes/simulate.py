@@ -18,6 +18,7 @@ from service.api.security import require_token
 from service.api.settings import ApiSettings
 from service.api.uploads import uploaded_track
 from service.encoding import jsonable
+from service.simulation import parameter_preset
 
 
 def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
@@ -39,10 +40,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
     if body.params is not None:
         params = make_params(spec.params_type, body.params, where="params")
     elif body.preset is not None:
-        try:
-            spec.preset(body.preset)
-        except ValueError as exc:
-            raise InputProblem("preset", str(exc)) from None
+        parameter_preset(spec, body.preset)
     try:
         criteria.get_profile(body.criteria)
     except (ValueError, KeyError) as exc:
