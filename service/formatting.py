@@ -32,7 +32,8 @@ def report_bits(d: dict[str, Any], mca: str) -> str:
 
 def mf_grid(t: dict[str, Any]) -> str:
     """Best MF per MCA x scale (Tab. 5.11 layout); thesis manual values in brackets."""
-    thesis = t.get("thesis", {})
+    on_thesis_ride = t.get("track", "s-curve") == "s-curve"
+    thesis = t.get("thesis", {}) if on_thesis_ride else {}
     tscales = [f"{k:.2f}" for k in thesis.get("scales", [])]
     scales = t["scales"]
     rows = []
@@ -52,8 +53,9 @@ def mf_grid(t: dict[str, Any]) -> str:
         return ("no finished studies with a fixed scale factor (a preset that tunes k, such as ZyRo AT1, "
                 "fills no cell): 'mcatune tune --mca zyro --scale 0.4 --budget 300' or 'mcatune sweep' "
                 "fills one")
-    return ("Best MF per MCA x outer scale factor k, @ k_S1 = k_S/k (thesis Tab. 5.11 manual values in "
-            "brackets)\n"
+    head = (f"Best MF per MCA x outer scale factor k on {t.get('track', 's-curve')}, @ k_S1 = k_S/k"
+            + (" (thesis Tab. 5.11 manual values in brackets)" if on_thesis_ride else ""))
+    return (head + "\n"
             + table(("MCA", *[f"k={k}" for k in scales]), rows))
 
 

@@ -258,10 +258,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if all(s == "done" for s in statuses) else 1
 
 
-def _table_payload(store, sweep_id: str | None) -> dict[str, Any]:
-    from studies.table import best_mf_table, thesis_table
+def _table_payload(store, sweep_id: str | None, track: str | None = None) -> dict[str, Any]:
+    from studies.table import TABLE_TRACK, best_mf_table, thesis_table
 
-    t = best_mf_table(store, sweep_id)
+    t = best_mf_table(store, sweep_id, track or TABLE_TRACK)
     t["thesis"] = thesis_table()
     return t
 
@@ -307,7 +307,7 @@ def cmd_frontier(args: argparse.Namespace) -> int:
 
 
 def cmd_table(args: argparse.Namespace) -> int:
-    table = _table_payload(_store(args), args.sweep)
+    table = _table_payload(_store(args), args.sweep, args.track)
     if args.json:
         print(dump_json(table))
     else:
@@ -571,6 +571,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     tb = sub.add_parser("table", help="best MF per MCA x scale factor (thesis Tab. 5.11 layout)")
     tb.add_argument("--sweep", default=None, help="only the studies of this sweep id")
+    tb.add_argument("--track", default=None, help="only the studies on this track or ride set "
+                                                  "(default s-curve, the ride of Tab. 5.11)")
     tb.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     _db_arg(tb)
     tb.set_defaults(func=cmd_table)

@@ -14,17 +14,22 @@ def thesis_table() -> dict[str, Any]:
     return json.loads(resources.files("studies").joinpath("data/thesis_table_5_11.json").read_text())
 
 
-def best_mf_table(store: Store, sweep_id: str | None = None) -> dict[str, Any]:
-    """{"scales": [...], "mcas": [...], "cells": {mca: {scale: {MF, study_id, k_S, k_S1, cost}}}}.
+TABLE_TRACK = "s-curve"
+"""The ride of the thesis's Tab. 5.11, the table's default."""
 
-    A cell holds the best finished study (highest MF, then lowest cost) at a fixed outer
-    scale k; studies that tune k (AT1-style) have no fixed column and are left out.
+
+def best_mf_table(store: Store, sweep_id: str | None = None, track: str = TABLE_TRACK) -> dict[str, Any]:
+    """{"track", "scales": [...], "mcas": [...], "cells": {mca: {scale: {MF, study_id, k_S, k_S1, cost}}}}.
+
+    A cell holds the best finished study (highest MF, then lowest cost) on ``track`` (a ride set
+    is named by its comma-joined rides) at a fixed outer scale k; studies that tune k (AT1-style)
+    have no fixed column and are left out.
     ``k_S1`` = k_S/k is what the MCA itself delivers of the requested k (eq. 5.15); a fixed-k
     study judges C4* on it (``tuner.cost.FIXED_K_SCALE_CRITERION``).
     """
     cells: dict[str, dict[str, dict[str, Any]]] = {}
     for s in store.list_studies(sweep_id=sweep_id, config=False):
-        if s["scale"] is None or s["best_MF"] is None:
+        if s["scale"] is None or s["best_MF"] is None or s["track"] != track:
             continue
         key = f"{s['scale']:.2f}"
         cur = cells.setdefault(s["mca"], {}).get(key)
@@ -37,4 +42,4 @@ def best_mf_table(store: Store, sweep_id: str | None = None) -> dict[str, Any]:
     scales = sorted({k for row in cells.values() for k in row}, key=float)
     from mcas.registry import mca_names
     order = [m for m in mca_names() if m in cells] + sorted(m for m in cells if m not in mca_names())
-    return {"scales": scales, "mcas": order, "cells": cells}
+    return {"track": track, "scales": scales, "mcas": order, "cells": cells}

@@ -95,3 +95,21 @@ def test_unusable_database_is_one_line_naming_db_without_the_password(capsys, ur
     assert code == 2 and out.out == ""
     assert out.err.startswith("mcatune: error: --db: cannot open the study database ") and reason in out.err
     assert "s3cret" not in out.err and "Traceback" not in out.err and len(out.err.splitlines()) == 1
+
+
+def test_the_table_holds_one_track_and_brackets_the_thesis_only_on_its_ride(tmp_path, capsys):
+    db = f"sqlite:///{tmp_path / 't.db'}"
+    for track in ("s-curve", "slalom"):
+        assert main(["tune", "--mca", "clrn", "--scale", "0.5", "--budget", "3", "--seed", "0", "--track",
+                     track, "--backend", "sequential", "--no-progress", "--db", db]) == 0
+    capsys.readouterr()
+    assert main(["table", "--db", db, "--json"]) == 0
+    default = json.loads(capsys.readouterr().out)
+    assert main(["table", "--db", db, "--track", "slalom", "--json"]) == 0
+    slalom = json.loads(capsys.readouterr().out)
+    assert default["track"] == "s-curve" and slalom["track"] == "slalom"
+    ids = [t["cells"]["CLRN"]["0.50"]["study_id"] for t in (default, slalom)]
+    assert ids[0] != ids[1]
+    assert main(["table", "--db", db, "--track", "slalom"]) == 0
+    text = capsys.readouterr().out
+    assert "on slalom" in text and "thesis" not in text and "(" not in text.splitlines()[-1]

@@ -78,8 +78,8 @@ class _Store:
 
 
 def test_table_cell_reports_k_S1():
-    row = {"id": "a", "mca": "CLRN", "scale": 0.5, "best_MF": 14, "best_k_S": 0.47, "best_cost": 1.0,
-           "status": "done", "n_trials": 10, "budget": 10}
+    row = {"id": "a", "mca": "CLRN", "scale": 0.5, "track": "s-curve", "best_MF": 14, "best_k_S": 0.47,
+           "best_cost": 1.0, "status": "done", "n_trials": 10, "budget": 10}
     cell = best_mf_table(_Store([row]))["cells"]["CLRN"]["0.50"]
     assert cell["k_S1"] == pytest.approx(0.94) and cell["k_S"] == 0.47
 

@@ -244,6 +244,7 @@ class TableCell(BaseModel):
 class MFTable(BaseModel):
     """Best MF per MCA x scale factor (Tab. 5.11 layout) and the thesis's table."""
 
+    track: str = Field(description="the track (or comma-joined ride set) of the studies in the table")
     scales: list[str] = Field(description="the fixed outer scales k, as '0.40'")
     mcas: list[str]
     cells: dict[str, dict[str, TableCell]] = Field(description="MCA -> scale -> best study")

@@ -34,7 +34,7 @@ from service.api.settings import ApiSettings
 from service.api.uploads import uploaded_track
 from service.api.views import study_detail, study_summary
 from service.encoding import jsonable
-from studies.config import Name, StudyConfig, StudyConfigError, Text
+from studies.config import Name, RideName, StudyConfig, StudyConfigError, Text
 from studies.store import Store, StoreError
 
 StudyId = Annotated[Text, Path(min_length=1, max_length=64, description="study id (returned on submission)")]
@@ -220,11 +220,15 @@ def resume(study_id: StudyId, store: StoreDep) -> Queued:
     return Queued(id=study_id)
 
 
+TableTrack = Annotated[RideName, Query(description="only the studies on this track or ride set")]
+
+
 @router.get("/table", response_model=MFTable)
-def table(store: StoreDep, sweep_id: SweepId = None) -> Any:
-    """Best MF per MCA × scale factor (Tab. 5.11 layout) from the stored studies, and the thesis's."""
+def table(store: StoreDep, sweep_id: SweepId = None, track: TableTrack = "s-curve") -> Any:
+    """Best MF per MCA × scale factor (Tab. 5.11 layout) of the studies on one track (default the
+    s-curve of Tab. 5.11), and the thesis's table."""
     from studies.table import best_mf_table, thesis_table
 
-    out = best_mf_table(store, sweep_id)
+    out = best_mf_table(store, sweep_id, track)
     out["thesis"] = thesis_table()
     return jsonable(out)
