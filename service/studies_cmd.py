@@ -470,11 +470,15 @@ def cmd_worker(args: argparse.Namespace) -> int:
     store = _store(args, create=False)  # a worker never starts an empty database of its own
     owner = args.name or worker_id()
     done = 0
+    print(f"mcatune: worker {owner} takes queued studies from {store.url} ({args.backend} backend"
+          f"{'' if args.backend == 'sequential' else f', {args.workers} workers'}); one JSON line per "
+          "finished study on stdout" + ("" if args.once else "; Ctrl-C stops"), file=sys.stderr, flush=True)
     with _backend(args) as backend:
         while True:
             sid = store.lease_job(owner, args.lease_ttl or DEFAULT_LEASE_TTL_S)
             if sid is None:
                 if args.once:
+                    print(f"mcatune: worker {owner}: the queue is empty; {done} studies run", file=sys.stderr)
                     break
                 time.sleep(args.poll)
                 continue

@@ -113,3 +113,13 @@ def test_the_table_holds_one_track_and_brackets_the_thesis_only_on_its_ride(tmp_
     assert main(["table", "--db", db, "--track", "slalom"]) == 0
     text = capsys.readouterr().out
     assert "on slalom" in text and "thesis" not in text and "(" not in text.splitlines()[-1]
+
+
+def test_a_worker_says_where_it_takes_studies_from_and_when_the_queue_is_empty(tmp_path, capsys):
+    db = f"sqlite:///{tmp_path / 'w.db'}"
+    Store(db)
+    assert main(["worker", "--once", "--db", db]) == 0
+    cap = capsys.readouterr()
+    assert cap.out == ""  # stdout carries only the JSON line of each finished study
+    assert "takes queued studies from " + db in cap.err and "sequential backend" in cap.err
+    assert "the queue is empty; 0 studies run" in cap.err
