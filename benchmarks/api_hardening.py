@@ -6,7 +6,9 @@ Two measurements, each on a fresh SQLite file and a fresh server started from ``
 * ``list``: ``--studies`` (250) stored studies, each carrying a ``--csv-kb`` (250) KB track CSV in
   its configuration; ``--clients`` (20) concurrent clients, ``--requests`` (50) each, back to
   back, ``GET /api/studies?limit=1`` (what the dashboard polls): p50/p99/max latency, non-2xx
-  answers, and the server's RSS before and after (``/proc/<pid>/status`` VmRSS); then the same
+  answers, requests per second and the server's CPU time per request (``/proc/<pid>/stat``: what
+  bounds the back-to-back latency, p50 ≈ clients × CPU per request), the server's RSS before and
+  after (``/proc/<pid>/status`` VmRSS); then the same
   clients polling every ``--interval`` s (1 s; the dashboard polls every 3 s).
 * ``streams``: ``--streams`` (1000) idle event streams opened on one queued study (raw sockets
   from 127.0.0.2.., ``--per-source`` (50) each, under the per-client cap), then ``--probes`` (50)
@@ -96,6 +98,11 @@ class Server:
                 return int(line.split()[1]) / 1024
         return float("nan")
 
+    def cpu_s(self) -> float:
+        """The server process's user + system CPU time so far (``/proc/<pid>/stat``)."""
+        fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
     def stop(self) -> None:
         self.proc.terminate()
         try:
@@ -133,10 +140,10 @@ def bench_list(source: Path, tmp: Path, args) -> dict:
                     time.sleep(max(0.0, interval - (time.perf_counter() - t0)))
             return lat, bad
 
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), srv.cpu_s()
         with ThreadPoolExecutor(args.clients) as pool:
             results = list(pool.map(client, [0.0] * args.clients))
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, srv.cpu_s() - cpu0
         with ThreadPoolExecutor(args.clients) as pool:
             polled = list(pool.map(client, [args.interval] * args.clients))
         rss1 = srv.rss_mb()
@@ -148,6 +155,8 @@ def bench_list(source: Path, tmp: Path, args) -> dict:
         lat = [x for r in results for x in r[0]]
         return {"studies": total, "csv_kb": args.csv_kb, "clients": args.clients, **stats(lat),
                 "non_200": sum(r[1] for r in results), "wall_s": round(wall, 2),
+                "requests_per_s": round(len(lat) / wall, 1),
+                "server_cpu_ms_per_request": round(cpu / len(lat) * 1000, 2),
                 "polling": {"interval_s": args.interval, **stats([x for r in polled for x in r[0]]),
                             "non_200": sum(r[1] for r in polled)},
                 "rss_before_mb": round(rss0, 1), "rss_after_mb": round(rss1, 1),
