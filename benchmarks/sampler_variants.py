@@ -17,6 +17,15 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "mvmo-sh+ls200": ("mvmo-sh", {"local_search_prob": 0.05, "local_search_evals": 200}),
     "mvmo+restart": ("mvmo", {"restart_patience": 0.2}),
     "mvmo+restart0.1": ("mvmo", {"restart_patience": 0.1}),
+    "mvmo+twin0.3": ("mvmo", {"early_particles": 2, "early_share": 0.3}),
+    "mvmo+tri0.3": ("mvmo", {"early_particles": 3, "early_share": 0.3}),
+    "mvmo+broad0.2": ("mvmo", {"broad_share": 0.2}),
+    "mvmo+broad0.33": ("mvmo", {"broad_share": 1 / 3}),
+    "mvmo+tri0.2": ("mvmo", {"early_particles": 3, "early_share": 0.2}),
+    "mvmo+p8-0.3": ("mvmo", {"early_particles": 8, "early_share": 0.3}),
+    "mvmo+p5-0.4": ("mvmo", {"early_particles": 5, "early_share": 0.4}),
+    "mvmo+p4-0.5": ("mvmo", {"early_particles": 4, "early_share": 0.5}),
+    "mvmo+tri0.3+broad0.1": ("mvmo", {"early_particles": 3, "early_share": 0.3, "broad_share": 0.1}),
 }
 
 

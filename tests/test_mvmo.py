@@ -22,6 +22,7 @@ from tuner.mvmo_core import (
     mapped_value,
     mapping_h,
     mutate,
+    offspring,
     select_variables,
 )
 from tuner.mvmo_sh import MVMOSHSampler, SwarmSettings, crossover, good_count
@@ -345,3 +346,59 @@ def test_restart_state_round_trip_gives_identical_continuation():
         s.tell([c.result(stepped(c.params)) for c in pending])
     assert run_batches(s1, stepped, 40, 3) == run_batches(s2, stepped, 40, 3)
     assert s1.restart["count"] >= 1 and json.dumps(s1.state_dict()) == json.dumps(s2.state_dict())
+
+
+def test_broad_share_redraws_every_variable_early_then_follows_the_m_schedule():
+    settings = MVMOSettings(broad_share=0.3)
+    particle = Particle.start(6, settings)
+    for i in range(8):  # an archive with variance in every variable
+        particle = particle.record(np.random.default_rng(i).random(6), float(i), True)
+    rng, parent = np.random.default_rng(1), np.array(particle.archive.rows[0])
+    for ff, changed in ((0.0, 6), (0.29, 6)):
+        child, _ = offspring(rng, particle, settings, ff)
+        assert np.count_nonzero(np.asarray(child) != parent) == changed
+    child, _ = offspring(rng, particle, settings, 0.99)  # m <= m_ini = D/2 + 1 = 4 after the phase
+    assert 1 <= np.count_nonzero(np.asarray(child) != parent) <= 4
+    with pytest.raises(MVMOSettingsError, match="broad_share"):
+        MVMOSettings(broad_share=1.0)
+
+
+def test_early_particles_run_round_robin_then_the_best_archive_continues():
+    s = MVMOSampler(box(3), 40, seed=2, early_particles=2, early_share=0.5)
+    xs = {}
+
+    def odd_is_better(c):
+        xs[c.number] = c.x
+        return c.result(0.0 if c.number % 2 else 1.0 + c.number)
+
+    for _ in range(20):  # the early phase: trial numbers 0..19
+        s.tell([odd_is_better(c) for c in s.ask(1)])
+    assert len(s.early) == 1
+    assert set(s.particle.archive.rows) == {xs[n] for n in range(0, 20, 2)}
+    assert set(s.early[0].archive.rows) == {xs[n] for n in range(1, 20, 2)}
+    s.tell([odd_is_better(c) for c in s.ask(1)])  # trial 20: the odd particle (best cost 0) is kept
+    assert s.early == [] and {xs[n] for n in range(1, 20, 2)} <= set(s.particle.archive.rows)
+    assert xs[20] in s.particle.archive.rows and "early" in s.state_dict()["algorithm"]
+    with pytest.raises(MVMOSettingsError, match="early_particles"):
+        MVMOSettings(early_particles=0)
+
+
+def test_early_particles_off_by_default_leaves_state_and_stream_unchanged():
+    a = MVMOSampler(box(4), 120, seed=3)
+    b = MVMOSampler(box(4), 120, seed=3, early_particles=3)  # early_share = 0: off
+    c = MVMOSampler(box(4), 120, seed=3, early_share=0.4)  # one particle: off
+    assert "early" not in a.state_dict()["algorithm"] and a.early == b.early == c.early == []
+    logs = [run_batches(s, rastrigin, 20, 3) for s in (a, b, c)]
+    assert logs[0] == logs[1] == logs[2]
+
+
+def test_early_particles_state_round_trip_gives_identical_continuation():
+    s1 = MVMOSampler(box(5), 200, seed=7, early_particles=3, early_share=0.3, broad_share=0.1)
+    run_batches(s1, rastrigin, 10, 3)  # mid early phase (60 trial numbers)
+    pending = s1.ask(2)
+    s2 = sampler_from_state(json.loads(json.dumps(s1.state_dict())))
+    assert len(s2.early) == 2 and s2.early == s1.early
+    for s in (s1, s2):
+        s.tell([c.result(rastrigin(c.params)) for c in pending])
+    assert run_batches(s1, rastrigin, 40, 3) == run_batches(s2, rastrigin, 40, 3)  # crosses the switch
+    assert s1.early == [] and json.dumps(s1.state_dict()) == json.dumps(s2.state_dict())

@@ -79,6 +79,9 @@ class MVMOSampler(Sampler):
         # restart bookkeeping (restart_patience > 0): schedule origin, the search's best key, the trial
         # number of its last improvement, restarts so far
         self.restart: dict[str, Any] = {"origin": 0, "best": None, "improved": 0, "count": 0}
+        # early phase (early_particles > 1): the other independent particles, until the best one is kept
+        n_early = self.settings.early_particles if self.settings.early_share > 0 else 1
+        self.early = [Particle.start(space.dim, self.settings, self._rng) for _ in range(n_early - 1)]
         if start is not None:
             self.enqueue(start)
 
@@ -93,22 +96,40 @@ class MVMOSampler(Sampler):
         """Unit coordinates of the archive best (None before the first successful trial)."""
         return self.particle.archive.best_x.copy() if len(self.particle.archive) else None
 
+    def _early_index(self, number: int) -> int | None:
+        """The early-phase particle of trial ``number`` (0 = self.particle), None once one is kept."""
+        if not self.early:
+            return None
+        return number % (len(self.early) + 1) if number < self.settings.early_share * self.budget else None
+
+    def _keep_best_early(self) -> None:
+        """End of the early phase: continue the particle with the best archive (ties: the first)."""
+        group = [self.particle, *self.early]
+        self.particle = min(group, key=lambda p: p.archive.best_key)
+        self.early = []
+
     def _ask(self, k: int, first_number: int) -> list[np.ndarray]:
         out = []
-        particle = self.particle
         origin = self.restart["origin"]
         for number in range(first_number, first_number + k):  # d_j and pointer are sequential
             ff = (number - origin) / (self.budget - origin)
-            child, particle = offspring(self._rng, particle, self.settings, ff)
+            i = self._early_index(number)
+            if i is None and self.early:
+                self._keep_best_early()
+            if i:
+                child, self.early[i - 1] = offspring(self._rng, self.early[i - 1], self.settings, ff)
+            else:
+                child, self.particle = offspring(self._rng, self.particle, self.settings, ff)
             out.append(child)
-        self.particle = particle
         return out
 
     def _tell(self, trials: list[Trial]) -> None:
-        particle = self.particle
         for t in trials:
-            particle = particle.record(t.x, t.cost, t.feasible, t.ok)
-        self.particle = particle
+            i = self._early_index(t.number)
+            if i:
+                self.early[i - 1] = self.early[i - 1].record(t.x, t.cost, t.feasible, t.ok)
+            else:
+                self.particle = self.particle.record(t.x, t.cost, t.feasible, t.ok)
         if self.settings.restart_patience > 0:
             self._restart_when_stalled(trials)
 
@@ -136,10 +157,14 @@ class MVMOSampler(Sampler):
         state: dict[str, Any] = {"particle": self.particle.to_dict()}
         if self.settings.restart_patience > 0:  # absent when off: existing states are unchanged
             state["restart"] = dict(self.restart)
+        if self.settings.early_particles > 1 and self.settings.early_share > 0:
+            state["early"] = [p.to_dict() for p in self.early]
         return state
 
     def _load_algorithm_state(self, state: Mapping[str, Any]) -> None:
         self.particle = Particle.from_dict(state["particle"])
+        if "early" in state:
+            self.early = [Particle.from_dict(p) for p in state["early"]]
         if "restart" in state:
             r = state["restart"]
             self.restart = {"origin": int(r["origin"]), "best": None if r["best"] is None else

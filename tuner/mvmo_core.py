@@ -45,7 +45,10 @@ class MVMOSettings:
     mapped value > 1 − snap_band to 1 and one < snap_band to 0.  ``restart_patience`` (single-particle
     ``mvmo`` only; 0 = off) restarts the search with an empty archive once the archive best has not
     improved by more than ``restart_tol`` (relative) for restart_patience·FE_max evaluations; the
-    schedules then run over the remaining budget.
+    schedules then run over the remaining budget.  ``broad_share`` (0 = off) re-draws all D variables
+    (m = D) while ff < broad_share: a broad early phase around the archive mean.  ``early_particles``
+    (single-particle ``mvmo`` only; 1 = off) runs that many independent particles round-robin for the
+    first ``early_share``·FE_max trial numbers, then continues the one with the best archive.
     """
 
     archive_size: int = 5
@@ -64,6 +67,9 @@ class MVMOSettings:
     snap_band: float = 0.02
     restart_patience: float = 0.0
     restart_tol: float = 1e-3
+    broad_share: float = 0.0
+    early_particles: int = 1
+    early_share: float = 0.0
 
     def __post_init__(self) -> None:
         if not _is_int(self.archive_size) or self.archive_size < 1:
@@ -92,7 +98,9 @@ class MVMOSettings:
                 raise MVMOSettingsError(f"{name} must be in [0, 1], got {v!r}")
         if not is_real(self.snap_band) or not 0 <= self.snap_band < 0.5:
             raise MVMOSettingsError(f"snap_band must be in [0, 0.5), got {self.snap_band!r}")
-        for name in ("restart_patience", "restart_tol"):
+        if not _is_int(self.early_particles) or self.early_particles < 1:
+            raise MVMOSettingsError(f"early_particles must be an integer >= 1, got {self.early_particles!r}")
+        for name in ("restart_patience", "restart_tol", "broad_share", "early_share"):
             v = getattr(self, name)
             if not is_real(v) or not 0 <= v < 1:
                 raise MVMOSettingsError(f"{name} must be in [0, 1), got {v!r}")
@@ -397,10 +405,13 @@ def offspring(
     dim = len(particle.s)
     if parent is None and not len(particle.archive):
         return rng.random(dim), particle
-    parent = particle.archive.rows[0] if parent is None else parent
     xbar = particle.mean if xbar is None else xbar
-    m_ini, m_fin = settings.m_range(dim)
-    m = m_schedule(ff, m_ini, m_fin, rng.random())
+    if ff < settings.broad_share:  # every variable re-drawn: the parent does not matter
+        m = dim
+    else:
+        m_ini, m_fin = settings.m_range(dim)
+        m = m_schedule(ff, m_ini, m_fin, rng.random())
+    parent = particle.archive.rows[0] if parent is None else parent
     idx, pointer = select_variables(rng, particle.pointer, dim, m)
     child, d = mutate(rng, parent, xbar, particle.s, particle.d, idx, fs_schedule(ff, settings),
                       settings.delta_d0, settings)
