@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "mvmo-ref": ("mvmo", {"crossover_prob": 0.0}),
     "mvmo-sh+ls": ("mvmo-sh", {"local_search_prob": 0.05}),
     "mvmo-sh+ls200": ("mvmo-sh", {"local_search_prob": 0.05, "local_search_evals": 200}),
     "mvmo+restart": ("mvmo", {"restart_patience": 0.2}),
@@ -23,6 +24,10 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "mvmo+broad0.33": ("mvmo", {"broad_share": 1 / 3}),
     "mvmo+tri0.2": ("mvmo", {"early_particles": 3, "early_share": 0.2}),
     "mvmo+p8-0.3": ("mvmo", {"early_particles": 8, "early_share": 0.3}),
+    "mvmo+xo0.3": ("mvmo", {"crossover_prob": 0.3}),
+    "mvmo+xo0.5": ("mvmo", {"crossover_prob": 0.5}),
+    "mvmo+xo0.7": ("mvmo", {"crossover_prob": 0.7}),
+    "mvmo+xo0.9": ("mvmo", {"crossover_prob": 0.9}),
     "mvmo+p5-0.4": ("mvmo", {"early_particles": 5, "early_share": 0.4}),
     "mvmo+p4-0.5": ("mvmo", {"early_particles": 4, "early_share": 0.5}),
     "mvmo+tri0.3+broad0.1": ("mvmo", {"early_particles": 3, "early_share": 0.3, "broad_share": 0.1}),

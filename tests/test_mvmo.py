@@ -10,7 +10,7 @@ import pytest
 from sampler_log import run_batches
 
 from tuner.baselines import RandomSampler
-from tuner.mvmo import MVMOSampler
+from tuner.mvmo import DEFAULT_SETTINGS, MVMOClassicSampler, MVMOSampler
 from tuner.mvmo_core import (
     Archive,
     MVMOSettings,
@@ -393,7 +393,8 @@ def test_early_particles_off_by_default_leaves_state_and_stream_unchanged():
 
 
 def test_early_particles_state_round_trip_gives_identical_continuation():
-    s1 = MVMOSampler(box(5), 200, seed=7, early_particles=3, early_share=0.3, broad_share=0.1)
+    s1 = MVMOSampler(box(5), 200, seed=7, early_particles=3, early_share=0.3, broad_share=0.1,
+                     crossover_prob=0.5)
     run_batches(s1, rastrigin, 10, 3)  # mid early phase (60 trial numbers)
     pending = s1.ask(2)
     s2 = sampler_from_state(json.loads(json.dumps(s1.state_dict())))
@@ -402,3 +403,24 @@ def test_early_particles_state_round_trip_gives_identical_continuation():
         s.tell([c.result(rastrigin(c.params)) for c in pending])
     assert run_batches(s1, rastrigin, 40, 3) == run_batches(s2, rastrigin, 40, 3)  # crosses the switch
     assert s1.early == [] and json.dumps(s1.state_dict()) == json.dumps(s2.state_dict())
+
+
+def test_crossover_moves_every_variable_along_an_archive_direction():
+    def changed(sampler):  # variables of the next child that differ from the archive best
+        best = sampler.particle.archive.best_x
+        return np.count_nonzero(np.asarray(sampler.ask(1)[0].x) != best)
+
+    plain = MVMOSampler(box(6), 100, seed=1, crossover_prob=0.0)
+    xo = MVMOSampler(box(6), 100, seed=1, crossover_prob=1.0)
+    for s in (plain, xo):
+        run_batches(s, rastrigin, 10, 1)
+    assert changed(plain) <= 3  # m <= round(D/6) .. round(D/2) at ff = 0.1
+    assert changed(xo) == 6  # x_best + β(x_best − x_r): the random other member differs everywhere
+    assert MVMOSettings().crossover_prob == 0 and DEFAULT_SETTINGS.crossover_prob > 0  # on in 'mvmo' only
+    classic = MVMOClassicSampler(box(4), 60, seed=4)
+    off = MVMOSampler(box(4), 60, seed=4, settings=MVMOSettings())
+    assert run_batches(classic, rastrigin, 20, 3) == run_batches(off, rastrigin, 20, 3)
+    assert any("crossover" in line for line in xo.assumptions)
+    assert not any("crossover" in line for line in classic.assumptions)
+    with pytest.raises(MVMOSettingsError, match="crossover_prob"):
+        MVMOSettings(crossover_prob=1.5)

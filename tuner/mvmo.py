@@ -17,16 +17,33 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, Particle, changed_settings, offspring
+from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, Particle, changed_settings, crossover, offspring
 from tuner.sampler import Sampler, Trial, rank_key
 from tuner.space import SearchSpace
 
 DEFAULT_SETTINGS = MVMOSettings(archive_size=25, fs_ini=0.5, fs_power=1.0, m_ini_share=1 / 6, m_fin_share=0.5,
-                                d_ini_spread=0.5, fs_random_prob=0.5, snap_prob=0.2)
+                                d_ini_spread=0.5, fs_random_prob=0.5, snap_prob=0.2, crossover_prob=0.7)
 """The default MVMO (sampler ``mvmo``): the Rueda–Erlich CEC reference-code settings — archive
 n = 25, fs* rising linearly 0.5 → 20, m rising round(D/6) → round(D/2), random d_ini, half the
-mutations with the widened scale, boundary snap with probability 0.2.  Measured against SPEC
-§6's settings, CMA-ES and TPE in benchmarks/tuning_problems.py (benchmarks/RESULTS.md)."""
+mutations with the widened scale, boundary snap with probability 0.2 — plus MVMO-SH's crossover
+inside the archive in 70 % of the offspring (``crossover_prob``).  Measured against SPEC §6's
+settings, CMA-ES and TPE in benchmarks/tuning_problems.py (benchmarks/RESULTS.md)."""
+
+CROSSOVER_RETRIES = 100
+"""Redraws of β per component outside [0, 1] (MVMO-SH's default ``crossover_retries``)."""
+
+CROSSOVER_ASSUMPTION = (
+    "mvmo: crossover (crossover_prob > 0): with that probability an offspring starts from MVMO-SH's "
+    "crossover x_best + beta*(x_best - x_r), x_r a uniformly drawn other archive member, "
+    "beta = 2(rand - 0.5(1 - 0.99ff^2)) redrawn per component outside [0, 1] (100 times, then clipped); "
+    "that point is parent and mapping mean x_bar of the usual m-variable mutation, with the archive's s and d"
+)
+
+EARLY_ASSUMPTION = (
+    "mvmo: early particles (early_particles > 1, early_share > 0): trial number i < early_share*FE_max "
+    "belongs to particle i mod early_particles (the start point to the first); at the first ask past that "
+    "the particle with the best archive (ties: the first) continues, results still pending enter its archive"
+)
 
 RESTART_ASSUMPTION = (
     "mvmo: restart (restart_patience > 0): once the archive best has not improved by more than restart_tol "
@@ -37,8 +54,9 @@ RESTART_ASSUMPTION = (
 )
 
 DEFAULT_ASSUMPTION = (
-    "mvmo: the default variant runs the Rueda-Erlich reference-code settings (tuner.mvmo.DEFAULT_SETTINGS), "
-    "not SPEC §6's; sampler 'mvmo-classic' is SPEC §6's MVMO (the thesis's settings)"
+    "mvmo: the default variant runs the Rueda-Erlich reference-code settings plus the archive crossover "
+    "(tuner.mvmo.DEFAULT_SETTINGS), not SPEC §6's; sampler 'mvmo-classic' is SPEC §6's MVMO "
+    "(the thesis's settings)"
 )
 
 
@@ -88,8 +106,11 @@ class MVMOSampler(Sampler):
     @property
     def assumptions(self) -> tuple[str, ...]:
         variant = (DEFAULT_ASSUMPTION,) if self.base_settings == DEFAULT_SETTINGS else ()
-        restart = (RESTART_ASSUMPTION,) if self.settings.restart_patience > 0 else ()
-        return MVMO_ASSUMPTIONS + variant + restart + changed_settings(self.name, self.settings)
+        st = self.settings
+        extra = ((RESTART_ASSUMPTION,) if st.restart_patience > 0 else ()) + (
+            (CROSSOVER_ASSUMPTION,) if st.crossover_prob > 0 else ()) + (
+            (EARLY_ASSUMPTION,) if st.early_particles > 1 and st.early_share > 0 else ())
+        return MVMO_ASSUMPTIONS + variant + extra + changed_settings(self.name, st)
 
     @property
     def best_x(self) -> np.ndarray | None:
@@ -117,11 +138,21 @@ class MVMOSampler(Sampler):
             if i is None and self.early:
                 self._keep_best_early()
             if i:
-                child, self.early[i - 1] = offspring(self._rng, self.early[i - 1], self.settings, ff)
+                child, self.early[i - 1] = self._offspring(self.early[i - 1], ff)
             else:
-                child, self.particle = offspring(self._rng, self.particle, self.settings, ff)
+                child, self.particle = self._offspring(self.particle, ff)
             out.append(child)
         return out
+
+    def _offspring(self, particle: Particle, ff: float) -> tuple[list[float] | np.ndarray, Particle]:
+        """One offspring; with probability crossover_prob from MVMO-SH's crossover inside the archive."""
+        rows = particle.archive.rows
+        p = self.settings.crossover_prob
+        if p > 0 and len(rows) >= 2 and self._rng.random() < p:
+            best, other = np.array(rows[0]), np.array(rows[1 + int(self._rng.integers(len(rows) - 1))])
+            x = crossover(self._rng, best, best, other, ff, CROSSOVER_RETRIES).tolist()
+            return offspring(self._rng, particle, self.settings, ff, parent=x, xbar=x)
+        return offspring(self._rng, particle, self.settings, ff)
 
     def _tell(self, trials: list[Trial]) -> None:
         for t in trials:

@@ -49,6 +49,9 @@ class MVMOSettings:
     (m = D) while ff < broad_share: a broad early phase around the archive mean.  ``early_particles``
     (single-particle ``mvmo`` only; 1 = off) runs that many independent particles round-robin for the
     first ``early_share``·FE_max trial numbers, then continues the one with the best archive.
+    ``crossover_prob`` (single-particle ``mvmo`` only; 0 = off) is the probability per offspring of
+    MVMO-SH's crossover inside the archive: the child x_best + β(x_best − x_r), x_r a random other
+    archive member, is both parent and mapping mean of the mutation (moves along archive directions).
     """
 
     archive_size: int = 5
@@ -70,6 +73,7 @@ class MVMOSettings:
     broad_share: float = 0.0
     early_particles: int = 1
     early_share: float = 0.0
+    crossover_prob: float = 0.0
 
     def __post_init__(self) -> None:
         if not _is_int(self.archive_size) or self.archive_size < 1:
@@ -92,7 +96,7 @@ class MVMOSettings:
             v = getattr(self, name)
             if v is not None and (not is_real(v) or not 0 < v <= 1):
                 raise MVMOSettingsError(f"{name} must be None or in (0, 1], got {v!r}")
-        for name in ("d_ini_spread", "fs_random_prob", "snap_prob"):
+        for name in ("d_ini_spread", "fs_random_prob", "snap_prob", "crossover_prob"):
             v = getattr(self, name)
             if not is_real(v) or not 0 <= v <= (0.99 if name == "d_ini_spread" else 1):
                 raise MVMOSettingsError(f"{name} must be in [0, 1], got {v!r}")
@@ -416,6 +420,27 @@ def offspring(
     child, d = mutate(rng, parent, xbar, particle.s, particle.d, idx, fs_schedule(ff, settings),
                       settings.delta_d0, settings)
     return child, Particle(particle.archive, particle.mean, particle.s, tuple(d), pointer)
+
+
+def crossover(
+    rng: np.random.Generator,
+    x_onep: np.ndarray,
+    x_best: np.ndarray,
+    x_worst: np.ndarray,
+    ff: float,
+    retries: int,
+) -> np.ndarray:
+    """x = x_onep + β(x_best − x_worst), β = 2(rand − 0.5(1 − 0.99ff²)), redrawn until in [0, 1]."""
+    shift = 0.5 * (1.0 - 0.99 * ff * ff)
+    diff = x_best - x_worst
+    child = x_onep + 2.0 * (rng.random() - shift) * diff
+    for _ in range(retries):
+        out = (child < 0.0) | (child > 1.0)
+        if not out.any():
+            break
+        beta = 2.0 * (rng.random(int(out.sum())) - shift)
+        child[out] = x_onep[out] + beta * diff[out]
+    return np.clip(child, 0.0, 1.0)
 
 
 def _is_int(v: Any) -> bool:

@@ -33,6 +33,7 @@ from tuner.mvmo_core import (
     MVMOSettingsError,
     Particle,
     changed_settings,
+    crossover,
     offspring,
 )
 from tuner.sampler import Sampler, Trial
@@ -113,27 +114,6 @@ def good_count(ff: float, n_particles: int, swarm: SwarmSettings) -> int:
     g = swarm.good_ini - ff * (swarm.good_ini - swarm.good_fin)
     gp = int(np.floor(n_particles * g + 0.5))
     return n_particles if gp < swarm.min_good or gp >= n_particles else gp
-
-
-def crossover(
-    rng: np.random.Generator,
-    x_onep: np.ndarray,
-    x_best: np.ndarray,
-    x_worst: np.ndarray,
-    ff: float,
-    retries: int,
-) -> np.ndarray:
-    """x = x_onep + β(x_best − x_worst), β = 2(rand − 0.5(1 − 0.99ff²)), redrawn until in [0, 1]."""
-    shift = 0.5 * (1.0 - 0.99 * ff * ff)
-    diff = x_best - x_worst
-    child = x_onep + 2.0 * (rng.random() - shift) * diff
-    for _ in range(retries):
-        out = (child < 0.0) | (child > 1.0)
-        if not out.any():
-            break
-        beta = 2.0 * (rng.random(int(out.sum())) - shift)
-        child[out] = x_onep[out] + beta * diff[out]
-    return np.clip(child, 0.0, 1.0)
 
 
 class MVMOSHSampler(Sampler):
