@@ -152,7 +152,7 @@ def test_crossover_stays_in_unit_cube_and_good_count():
     rng = np.random.default_rng(3)
     for _ in range(200):
         a, b, c = rng.random((3, 6))
-        x = crossover(rng, a, b, c, rng.random(), retries=100)
+        x = np.asarray(crossover(rng, a, b, c, rng.random(), retries=100))
         assert np.all((x >= 0) & (x <= 1))
     sw = SwarmSettings(n_particles=10)
     assert good_count(0.0, 10, sw) == 7 and good_count(1.0, 10, sw) == 10  # GP=2 < 3: all good

@@ -149,8 +149,8 @@ class MVMOSampler(Sampler):
         rows = particle.archive.rows
         p = self.settings.crossover_prob
         if p > 0 and len(rows) >= 2 and self._rng.random() < p:
-            best, other = np.array(rows[0]), np.array(rows[1 + int(self._rng.integers(len(rows) - 1))])
-            x = crossover(self._rng, best, best, other, ff, CROSSOVER_RETRIES).tolist()
+            best, other = rows[0], rows[1 + int(self._rng.integers(len(rows) - 1))]
+            x = crossover(self._rng, best, best, other, ff, CROSSOVER_RETRIES)
             return offspring(self._rng, particle, self.settings, ff, parent=x, xbar=x)
         return offspring(self._rng, particle, self.settings, ff)
 

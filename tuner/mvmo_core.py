@@ -424,23 +424,29 @@ def offspring(
 
 def crossover(
     rng: np.random.Generator,
-    x_onep: np.ndarray,
-    x_best: np.ndarray,
-    x_worst: np.ndarray,
+    x_onep: Sequence[float],
+    x_best: Sequence[float],
+    x_worst: Sequence[float],
     ff: float,
     retries: int,
-) -> np.ndarray:
-    """x = x_onep + β(x_best − x_worst), β = 2(rand − 0.5(1 − 0.99ff²)), redrawn until in [0, 1]."""
+) -> list[float]:
+    """x = x_onep + β(x_best − x_worst), β = 2(rand − 0.5(1 − 0.99ff²)), redrawn until in [0, 1].
+
+    One β for the point, then a fresh β per component still outside, up to ``retries`` times; the
+    rest is clipped.  Plain Python on floats (D is small; numpy calls cost more than the loop).
+    """
     shift = 0.5 * (1.0 - 0.99 * ff * ff)
-    diff = x_best - x_worst
-    child = x_onep + 2.0 * (rng.random() - shift) * diff
+    onep = [float(v) for v in x_onep]
+    diff = [float(b) - float(w) for b, w in zip(x_best, x_worst, strict=True)]
+    beta = 2.0 * (rng.random() - shift)
+    child = [o + beta * d for o, d in zip(onep, diff, strict=True)]
     for _ in range(retries):
-        out = (child < 0.0) | (child > 1.0)
-        if not out.any():
+        out = [j for j, v in enumerate(child) if v < 0.0 or v > 1.0]
+        if not out:
             break
-        beta = 2.0 * (rng.random(int(out.sum())) - shift)
-        child[out] = x_onep[out] + beta * diff[out]
-    return np.clip(child, 0.0, 1.0)
+        for j, r in zip(out, rng.random(len(out)).tolist(), strict=True):
+            child[j] = onep[j] + 2.0 * (r - shift) * diff[j]
+    return [min(max(v, 0.0), 1.0) for v in child]
 
 
 def _is_int(v: Any) -> bool:
