@@ -5,7 +5,10 @@ default): probability 0.05 per offspring of starting it from the swarm's best, o
 rest of the budget.  ``mvmo-sh+ls200`` caps that search at 200 evaluations (the setting the README
 suggests for MCA tuning).  ``mvmo+restart`` is the default MVMO with ``restart_patience = 0.2``: an
 empty-archive restart after 20 % of the budget without a 0.1 % improvement (off in the product);
-``mvmo+restart0.1`` restarts after 10 %.
+``mvmo+restart0.1`` restarts after 10 %.  ``mvmo-ref`` is the default MVMO without its archive crossover
+(the default before it); ``mvmo+xoP`` sets ``crossover_prob = P``; ``mvmo+broadS`` a broad early phase
+(``broad_share = S``); ``mvmo+twin0.3``, ``mvmo+tri0.3``, ``mvmo+pN-S`` N independent early particles for the
+first S of the budget (the variants of benchmarks/RESULTS.md, session 9).
 """
 
 from __future__ import annotations

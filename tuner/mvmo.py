@@ -2,11 +2,13 @@
 
 Loop: start from one random x (or an enqueued start point); archive the n best
 (feasibility-first); from the archive compute per-variable mean x̄_j and shape
-s_j = −ln(v_j); each offspring is the archive best with m variables re-drawn
-through the mapping function (see :mod:`tuner.mvmo_core`).
+s_j = −ln(v_j); each offspring is the archive best (with ``crossover_prob``, sometimes MVMO-SH's
+crossover inside the archive) with m variables re-drawn through the mapping function (see
+:mod:`tuner.mvmo_core`).
 
 Two variants share this code: ``mvmo`` runs :data:`DEFAULT_SETTINGS` (the Rueda–Erlich
-reference-code settings, chosen on benchmarks/tuning_problems.py), ``mvmo-classic`` SPEC §6's
+reference-code settings plus the archive crossover, chosen on benchmarks/tuning_problems.py),
+``mvmo-classic`` SPEC §6's
 settings (:class:`MVMOSettings` defaults, the thesis's MVMO).
 """
 

@@ -17,7 +17,8 @@ from tuner.space import SearchSpace
 
 DEFAULT_SAMPLER = "mvmo"
 """The sampler of ``mcatune tune``, the API and the dashboard when none is named: MVMO with the
-reference-code settings (:data:`tuner.mvmo.DEFAULT_SETTINGS`), chosen on benchmarks/tuning_problems.py."""
+reference-code settings and the archive crossover (:data:`tuner.mvmo.DEFAULT_SETTINGS`), chosen on
+benchmarks/tuning_problems.py."""
 
 SAMPLER_NAMES = ("mvmo", "mvmo-classic", "mvmo-sh", "random", "de", "tpe", "cmaes")
 _CLASSES: dict[str, type[Sampler]] = {
