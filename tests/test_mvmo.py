@@ -424,3 +424,10 @@ def test_crossover_moves_every_variable_along_an_archive_direction():
     assert not any("crossover" in line for line in classic.assumptions)
     with pytest.raises(MVMOSettingsError, match="crossover_prob"):
         MVMOSettings(crossover_prob=1.5)
+
+
+def test_mvmo_sh_rejects_the_single_particle_settings_by_name():
+    for name, value in (("crossover_prob", 0.5), ("early_particles", 2), ("restart_patience", 0.1)):
+        with pytest.raises(MVMOSettingsError, match=name):
+            MVMOSHSampler(box(3), 50, seed=0, **{name: value})
+    assert MVMOSHSampler(box(3), 50, seed=0, broad_share=0.2).settings.broad_share == 0.2

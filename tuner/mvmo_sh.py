@@ -116,6 +116,19 @@ def good_count(ff: float, n_particles: int, swarm: SwarmSettings) -> int:
     return n_particles if gp < swarm.min_good or gp >= n_particles else gp
 
 
+SINGLE_PARTICLE_SETTINGS = ("restart_patience", "crossover_prob", "early_particles", "early_share")
+"""MVMOSettings fields that only the single-particle ``mvmo`` uses (its restart, archive crossover and
+early particles); MVMO-SH has its own swarm crossover and particles."""
+
+
+def reject_single_particle_settings(settings: MVMOSettings) -> None:
+    """A clear error, naming the field, for a single-particle-only setting changed for MVMO-SH."""
+    default = MVMOSettings()
+    for name in SINGLE_PARTICLE_SETTINGS:
+        if getattr(settings, name) != getattr(default, name):
+            raise MVMOSettingsError(f"{name} is a setting of sampler 'mvmo' only, not of 'mvmo-sh'")
+
+
 class MVMOSHSampler(Sampler):
     """MVMO-SH over ``n_particles`` MVMO particles; keyword overrides are MVMO or swarm fields."""
 
@@ -135,6 +148,7 @@ class MVMOSHSampler(Sampler):
         swarm_over = {k: v for k, v in overrides.items() if k in SWARM_FIELDS}
         mvmo_over = {k: v for k, v in overrides.items() if k not in SWARM_FIELDS}
         self.settings = coerce_settings(settings, mvmo_over)
+        reject_single_particle_settings(self.settings)
         if swarm is None:
             swarm = SwarmSettings()
         elif isinstance(swarm, Mapping):

@@ -11,7 +11,7 @@ from mcas.errors import names
 from tuner.baselines import DESampler, OptunaSampler, RandomSampler
 from tuner.mvmo import MVMOClassicSampler, MVMOSampler
 from tuner.mvmo_core import MVMOSettings
-from tuner.mvmo_sh import MVMOSHSampler, SwarmSettings
+from tuner.mvmo_sh import SINGLE_PARTICLE_SETTINGS, MVMOSHSampler, SwarmSettings
 from tuner.sampler import Candidate, Sampler, SamplerError, Trial, ask_batches, best_trial
 from tuner.space import SearchSpace
 
@@ -29,7 +29,8 @@ _CLASSES: dict[str, type[Sampler]] = {
 _MVMO_SETTINGS = tuple(f.name for f in fields(MVMOSettings))
 SETTING_NAMES: dict[str, tuple[str, ...]] = {
     "mvmo": _MVMO_SETTINGS, "mvmo-classic": _MVMO_SETTINGS,
-    "mvmo-sh": _MVMO_SETTINGS + tuple(f.name for f in fields(SwarmSettings)),
+    "mvmo-sh": tuple(n for n in _MVMO_SETTINGS if n not in SINGLE_PARTICLE_SETTINGS)
+    + tuple(f.name for f in fields(SwarmSettings)),
     "random": (), "de": ("popsize", "mutation", "recombination", "strategy"), "tpe": (), "cmaes": (),
 }
 """The control settings a study may set per sampler (``StudyConfig.sampler_options``): the MVMO /
