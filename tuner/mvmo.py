@@ -2,11 +2,13 @@
 
 Loop: start from one random x (or an enqueued start point); archive the n best
 (feasibility-first); from the archive compute per-variable mean x̄_j and shape
-s_j = −ln(v_j); each offspring is the archive best with m variables re-drawn
-through the mapping function (see :mod:`tuner.mvmo_core`).
+s_j = −ln(v_j); each offspring is the archive best (with ``crossover_prob``, sometimes MVMO-SH's
+crossover inside the archive) with m variables re-drawn through the mapping function (see
+:mod:`tuner.mvmo_core`).
 
 Two variants share this code: ``mvmo`` runs :data:`DEFAULT_SETTINGS` (the Rueda–Erlich
-reference-code settings, chosen on benchmarks/tuning_problems.py), ``mvmo-classic`` SPEC §6's
+reference-code settings plus the archive crossover, chosen on benchmarks/tuning_problems.py),
+``mvmo-classic`` SPEC §6's
 settings (:class:`MVMOSettings` defaults, the thesis's MVMO).
 """
 
@@ -17,16 +19,33 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, Particle, changed_settings, offspring
+from tuner.mvmo_core import MVMO_ASSUMPTIONS, MVMOSettings, Particle, changed_settings, crossover, offspring
 from tuner.sampler import Sampler, Trial, rank_key
 from tuner.space import SearchSpace
 
 DEFAULT_SETTINGS = MVMOSettings(archive_size=25, fs_ini=0.5, fs_power=1.0, m_ini_share=1 / 6, m_fin_share=0.5,
-                                d_ini_spread=0.5, fs_random_prob=0.5, snap_prob=0.2)
+                                d_ini_spread=0.5, fs_random_prob=0.5, snap_prob=0.2, crossover_prob=0.7)
 """The default MVMO (sampler ``mvmo``): the Rueda–Erlich CEC reference-code settings — archive
 n = 25, fs* rising linearly 0.5 → 20, m rising round(D/6) → round(D/2), random d_ini, half the
-mutations with the widened scale, boundary snap with probability 0.2.  Measured against SPEC
-§6's settings, CMA-ES and TPE in benchmarks/tuning_problems.py (benchmarks/RESULTS.md)."""
+mutations with the widened scale, boundary snap with probability 0.2 — plus MVMO-SH's crossover
+inside the archive in 70 % of the offspring (``crossover_prob``).  Measured against SPEC §6's
+settings, CMA-ES and TPE in benchmarks/tuning_problems.py (benchmarks/RESULTS.md)."""
+
+CROSSOVER_RETRIES = 100
+"""Redraws of β per component outside [0, 1] (MVMO-SH's default ``crossover_retries``)."""
+
+CROSSOVER_ASSUMPTION = (
+    "mvmo: crossover (crossover_prob > 0): with that probability an offspring starts from MVMO-SH's "
+    "crossover x_best + beta*(x_best - x_r), x_r a uniformly drawn other archive member, "
+    "beta = 2(rand - 0.5(1 - 0.99ff^2)) redrawn per component outside [0, 1] (100 times, then clipped); "
+    "that point is parent and mapping mean x_bar of the usual m-variable mutation, with the archive's s and d"
+)
+
+EARLY_ASSUMPTION = (
+    "mvmo: early particles (early_particles > 1, early_share > 0): trial number i < early_share*FE_max "
+    "belongs to particle i mod early_particles (the start point to the first); at the first ask past that "
+    "the particle with the best archive (ties: the first) continues, results still pending enter its archive"
+)
 
 RESTART_ASSUMPTION = (
     "mvmo: restart (restart_patience > 0): once the archive best has not improved by more than restart_tol "
@@ -37,8 +56,9 @@ RESTART_ASSUMPTION = (
 )
 
 DEFAULT_ASSUMPTION = (
-    "mvmo: the default variant runs the Rueda-Erlich reference-code settings (tuner.mvmo.DEFAULT_SETTINGS), "
-    "not SPEC §6's; sampler 'mvmo-classic' is SPEC §6's MVMO (the thesis's settings)"
+    "mvmo: the default variant runs the Rueda-Erlich reference-code settings plus the archive crossover "
+    "(tuner.mvmo.DEFAULT_SETTINGS), not SPEC §6's; sampler 'mvmo-classic' is SPEC §6's MVMO "
+    "(the thesis's settings)"
 )
 
 
@@ -79,36 +99,70 @@ class MVMOSampler(Sampler):
         # restart bookkeeping (restart_patience > 0): schedule origin, the search's best key, the trial
         # number of its last improvement, restarts so far
         self.restart: dict[str, Any] = {"origin": 0, "best": None, "improved": 0, "count": 0}
+        # early phase (early_particles > 1): the other independent particles, until the best one is kept
+        n_early = self.settings.early_particles if self.settings.early_share > 0 else 1
+        self.early = [Particle.start(space.dim, self.settings, self._rng) for _ in range(n_early - 1)]
         if start is not None:
             self.enqueue(start)
 
     @property
     def assumptions(self) -> tuple[str, ...]:
         variant = (DEFAULT_ASSUMPTION,) if self.base_settings == DEFAULT_SETTINGS else ()
-        restart = (RESTART_ASSUMPTION,) if self.settings.restart_patience > 0 else ()
-        return MVMO_ASSUMPTIONS + variant + restart + changed_settings(self.name, self.settings)
+        st = self.settings
+        extra = ((RESTART_ASSUMPTION,) if st.restart_patience > 0 else ()) + (
+            (CROSSOVER_ASSUMPTION,) if st.crossover_prob > 0 else ()) + (
+            (EARLY_ASSUMPTION,) if st.early_particles > 1 and st.early_share > 0 else ())
+        return MVMO_ASSUMPTIONS + variant + extra + changed_settings(self.name, st)
 
     @property
     def best_x(self) -> np.ndarray | None:
         """Unit coordinates of the archive best (None before the first successful trial)."""
         return self.particle.archive.best_x.copy() if len(self.particle.archive) else None
 
+    def _early_index(self, number: int) -> int | None:
+        """The early-phase particle of trial ``number`` (0 = self.particle), None once one is kept."""
+        if not self.early:
+            return None
+        return number % (len(self.early) + 1) if number < self.settings.early_share * self.budget else None
+
+    def _keep_best_early(self) -> None:
+        """End of the early phase: continue the particle with the best archive (ties: the first)."""
+        group = [self.particle, *self.early]
+        self.particle = min(group, key=lambda p: p.archive.best_key)
+        self.early = []
+
     def _ask(self, k: int, first_number: int) -> list[np.ndarray]:
         out = []
-        particle = self.particle
         origin = self.restart["origin"]
         for number in range(first_number, first_number + k):  # d_j and pointer are sequential
             ff = (number - origin) / (self.budget - origin)
-            child, particle = offspring(self._rng, particle, self.settings, ff)
+            i = self._early_index(number)
+            if i is None and self.early:
+                self._keep_best_early()
+            if i:
+                child, self.early[i - 1] = self._offspring(self.early[i - 1], ff)
+            else:
+                child, self.particle = self._offspring(self.particle, ff)
             out.append(child)
-        self.particle = particle
         return out
 
+    def _offspring(self, particle: Particle, ff: float) -> tuple[list[float] | np.ndarray, Particle]:
+        """One offspring; with probability crossover_prob from MVMO-SH's crossover inside the archive."""
+        rows = particle.archive.rows
+        p = self.settings.crossover_prob
+        if p > 0 and len(rows) >= 2 and self._rng.random() < p:
+            best, other = rows[0], rows[1 + int(self._rng.integers(len(rows) - 1))]
+            x = crossover(self._rng, best, best, other, ff, CROSSOVER_RETRIES)
+            return offspring(self._rng, particle, self.settings, ff, parent=x, xbar=x)
+        return offspring(self._rng, particle, self.settings, ff)
+
     def _tell(self, trials: list[Trial]) -> None:
-        particle = self.particle
         for t in trials:
-            particle = particle.record(t.x, t.cost, t.feasible, t.ok)
-        self.particle = particle
+            i = self._early_index(t.number)
+            if i:
+                self.early[i - 1] = self.early[i - 1].record(t.x, t.cost, t.feasible, t.ok)
+            else:
+                self.particle = self.particle.record(t.x, t.cost, t.feasible, t.ok)
         if self.settings.restart_patience > 0:
             self._restart_when_stalled(trials)
 
@@ -136,10 +190,14 @@ class MVMOSampler(Sampler):
         state: dict[str, Any] = {"particle": self.particle.to_dict()}
         if self.settings.restart_patience > 0:  # absent when off: existing states are unchanged
             state["restart"] = dict(self.restart)
+        if self.settings.early_particles > 1 and self.settings.early_share > 0:
+            state["early"] = [p.to_dict() for p in self.early]
         return state
 
     def _load_algorithm_state(self, state: Mapping[str, Any]) -> None:
         self.particle = Particle.from_dict(state["particle"])
+        if "early" in state:
+            self.early = [Particle.from_dict(p) for p in state["early"]]
         if "restart" in state:
             r = state["restart"]
             self.restart = {"origin": int(r["origin"]), "best": None if r["best"] is None else

@@ -33,6 +33,7 @@ from tuner.mvmo_core import (
     MVMOSettingsError,
     Particle,
     changed_settings,
+    crossover,
     offspring,
 )
 from tuner.sampler import Sampler, Trial
@@ -115,25 +116,17 @@ def good_count(ff: float, n_particles: int, swarm: SwarmSettings) -> int:
     return n_particles if gp < swarm.min_good or gp >= n_particles else gp
 
 
-def crossover(
-    rng: np.random.Generator,
-    x_onep: np.ndarray,
-    x_best: np.ndarray,
-    x_worst: np.ndarray,
-    ff: float,
-    retries: int,
-) -> np.ndarray:
-    """x = x_onep + β(x_best − x_worst), β = 2(rand − 0.5(1 − 0.99ff²)), redrawn until in [0, 1]."""
-    shift = 0.5 * (1.0 - 0.99 * ff * ff)
-    diff = x_best - x_worst
-    child = x_onep + 2.0 * (rng.random() - shift) * diff
-    for _ in range(retries):
-        out = (child < 0.0) | (child > 1.0)
-        if not out.any():
-            break
-        beta = 2.0 * (rng.random(int(out.sum())) - shift)
-        child[out] = x_onep[out] + beta * diff[out]
-    return np.clip(child, 0.0, 1.0)
+SINGLE_PARTICLE_SETTINGS = ("restart_patience", "crossover_prob", "early_particles", "early_share")
+"""MVMOSettings fields that only the single-particle ``mvmo`` uses (its restart, archive crossover and
+early particles); MVMO-SH has its own swarm crossover and particles."""
+
+
+def reject_single_particle_settings(settings: MVMOSettings) -> None:
+    """A clear error, naming the field, for a single-particle-only setting changed for MVMO-SH."""
+    default = MVMOSettings()
+    for name in SINGLE_PARTICLE_SETTINGS:
+        if getattr(settings, name) != getattr(default, name):
+            raise MVMOSettingsError(f"{name} is a setting of sampler 'mvmo' only, not of 'mvmo-sh'")
 
 
 class MVMOSHSampler(Sampler):
@@ -155,6 +148,7 @@ class MVMOSHSampler(Sampler):
         swarm_over = {k: v for k, v in overrides.items() if k in SWARM_FIELDS}
         mvmo_over = {k: v for k, v in overrides.items() if k not in SWARM_FIELDS}
         self.settings = coerce_settings(settings, mvmo_over)
+        reject_single_particle_settings(self.settings)
         if swarm is None:
             swarm = SwarmSettings()
         elif isinstance(swarm, Mapping):
