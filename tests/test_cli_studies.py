@@ -123,3 +123,11 @@ def test_a_worker_says_where_it_takes_studies_from_and_when_the_queue_is_empty(t
     assert cap.out == ""  # stdout carries only the JSON line of each finished study
     assert "takes queued studies from " + db in cap.err and "sequential backend" in cap.err
     assert "the queue is empty; 0 studies run" in cap.err
+
+
+def test_a_sweep_on_another_track_tables_its_own_cells(tmp_path, capsys):
+    db = f"sqlite:///{tmp_path / 's.db'}"
+    assert main(["sweep", "--mcas", "clrn", "--scales", "0.5", "--budget", "2", "--track", "slalom",
+                 "--backend", "sequential", "--no-progress", "--json", "--db", db]) == 0
+    table = json.loads(capsys.readouterr().out)["table"]
+    assert table["track"] == "slalom" and table["cells"]["CLRN"]["0.50"]["MF"] is not None
