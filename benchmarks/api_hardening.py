@@ -4,7 +4,8 @@ Two measurements, each on a fresh SQLite file and a fresh server started from ``
 (a source tree; default this one, so the base commit can be measured side by side):
 
 * ``list``: ``--studies`` (250) stored studies, each carrying a ``--csv-kb`` (250) KB track CSV in
-  its configuration; ``--clients`` (20) concurrent clients, ``--requests`` (50) each, back to
+  its configuration; ``--clients`` (20) concurrent clients (``--client raw``: keep-alive sockets,
+  the default; ``httpx``: httpx clients), ``--requests`` (50) each, back to
   back, ``GET /api/studies?limit=1`` (what the dashboard polls): p50/p99/max latency, non-2xx
   answers, requests per second and the server's CPU time per request (``/proc/<pid>/stat``: what
   bounds the back-to-back latency, p50 ≈ clients × CPU per request), the server's RSS before and
@@ -118,6 +119,45 @@ def stats(lat: list[float]) -> dict[str, float]:
             "max_ms": round(float(a.max()), 2), "n": int(a.size)}
 
 
+class RawClient:
+    """A keep-alive HTTP/1.1 GET over one socket, parsing only the status and Content-Length: a load
+    generator whose own CPU time per request (~0.05 ms) is small beside the server's, unlike an
+    httpx client (~2 ms in this process), so the clients measure the server and not themselves."""
+
+    def __init__(self, base: str) -> None:
+        host, port = base.removeprefix("http://").split(":")
+        self.host, self.port, self.sock = host, int(port), None
+
+    def get(self, path: str) -> int:
+        if self.sock is None:
+            self.sock = socket.create_connection((self.host, self.port), timeout=60)
+            self.buf = b""
+        self.sock.sendall(f"GET {path} HTTP/1.1\r\nHost: {self.host}\r\n\r\n".encode())
+        while b"\r\n\r\n" not in self.buf:
+            self.buf += self._recv()
+        head, self.buf = self.buf.split(b"\r\n\r\n", 1)
+        lines = head.split(b"\r\n")
+        length = next(int(v) for k, _, v in (h.partition(b":") for h in lines[1:])
+                      if k.strip().lower() == b"content-length")
+        while len(self.buf) < length:
+            self.buf += self._recv()
+        self.buf = self.buf[length:]
+        if any(h.lower().startswith(b"connection: close") for h in lines[1:]):
+            self.close()
+        return int(lines[0].split()[1])
+
+    def _recv(self) -> bytes:
+        data = self.sock.recv(65536)
+        if not data:
+            raise ConnectionError("server closed the connection")
+        return data
+
+    def close(self) -> None:
+        if self.sock is not None:
+            self.sock.close()
+            self.sock = None
+
+
 def bench_list(source: Path, tmp: Path, args) -> dict:
     db = f"sqlite:///{tmp / 'list.db'}"
     seed(source, db, args.studies, args.csv_kb)
@@ -130,20 +170,23 @@ def bench_list(source: Path, tmp: Path, args) -> dict:
 
         def client(interval: float) -> tuple[list[float], int]:
             lat, bad = [], 0
-            with httpx.Client(timeout=60) as c:
+            c = RawClient(srv.base) if args.client == "raw" else httpx.Client(base_url=srv.base, timeout=60)
+            try:
                 time.sleep(interval * random.random())  # polling clients start at random phases
                 for _ in range(args.requests):
                     t0 = time.perf_counter()
-                    r = c.get(f"{srv.base}/api/studies", params={"limit": 1})
+                    r = c.get("/api/studies?limit=1")
                     lat.append(time.perf_counter() - t0)
-                    bad += r.status_code != 200
+                    bad += (r if args.client == "raw" else r.status_code) != 200
                     time.sleep(max(0.0, interval - (time.perf_counter() - t0)))
+            finally:
+                c.close()
             return lat, bad
 
-        t0, cpu0 = time.perf_counter(), srv.cpu_s()
+        t0, cpu0, own0 = time.perf_counter(), srv.cpu_s(), time.process_time()
         with ThreadPoolExecutor(args.clients) as pool:
             results = list(pool.map(client, [0.0] * args.clients))
-        wall, cpu = time.perf_counter() - t0, srv.cpu_s() - cpu0
+        wall, cpu, own = time.perf_counter() - t0, srv.cpu_s() - cpu0, time.process_time() - own0
         with ThreadPoolExecutor(args.clients) as pool:
             polled = list(pool.map(client, [args.interval] * args.clients))
         rss1 = srv.rss_mb()
@@ -157,6 +200,7 @@ def bench_list(source: Path, tmp: Path, args) -> dict:
                 "non_200": sum(r[1] for r in results), "wall_s": round(wall, 2),
                 "requests_per_s": round(len(lat) / wall, 1),
                 "server_cpu_ms_per_request": round(cpu / len(lat) * 1000, 2),
+                "client": args.client, "client_cpu_ms_per_request": round(own / len(lat) * 1000, 2),
                 "polling": {"interval_s": args.interval, **stats([x for r in polled for x in r[0]]),
                             "non_200": sum(r[1] for r in polled)},
                 "rss_before_mb": round(rss0, 1), "rss_after_mb": round(rss1, 1),
@@ -230,6 +274,8 @@ def main() -> None:
     ap.add_argument("--per-source", type=int, default=50)
     ap.add_argument("--probes", type=int, default=50)
     ap.add_argument("--only", choices=("list", "streams"), default=None)
+    ap.add_argument("--client", choices=("raw", "httpx"), default="raw",
+                    help="list clients: keep-alive sockets (default) or httpx clients")
     args = ap.parse_args()
     out = {"source": str(args.source),
            "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),

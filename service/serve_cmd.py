@@ -6,7 +6,7 @@ The bearer token is ``MCATUNE_TOKEN``; when unset, the token stored in ``--token
 printed once, on that start only — and only after the database has opened and passed its
 health check, so a bad ``--db`` is one line and exit 2, with no token written or shown.  Every
 limit of :class:`ApiSettings` and :class:`service.api.guards.Limits` can be set by an
-``MCATUNE_API_*`` variable; the common ones have options here.  Connections run uvicorn's h11
+``MCATUNE_API_*`` variable; the common ones have options here.  Connections run uvicorn's httptools
 protocol with a request deadline (:mod:`service.api.protocol`).
 """
 

@@ -264,6 +264,16 @@ def test_half_sent_requests_are_dropped_and_others_get_through(procs, tmp_path, 
             except (ConnectionResetError, TimeoutError):
                 pass
         assert closed >= 50
+        sid = httpx.post(f"{base}/api/studies", json=body(), headers=AUTH, timeout=10).json()["id"]
+        stream = Stream(base, sid, "127.0.0.1")  # a complete request whose answer lasts: never cut
+        socks.append(stream.sock)
+        time.sleep(2.5)
+        stream.sock.settimeout(0.5)
+        try:
+            alive = stream.sock.recv(4096) != b""
+        except TimeoutError:
+            alive = True
+        assert stream.status == 200 and alive
     finally:
         for s in socks:
             s.close()
