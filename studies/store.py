@@ -59,6 +59,9 @@ QUICK_CHECK_EVERY_S = 30.0
 client make the server read the whole file on every request)."""
 SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key"))
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
+SUMMARY_SELECT = select(*SUMMARY_COLUMNS)
+STUDY_COUNT = select(func.count()).select_from(study)
+"""Built once: constructing a select of 20 columns costs more than SQLite running it."""
 WRITE_OPTION = "mcatune_write"
 """Execution option marking a write transaction (SQLite: BEGIN IMMEDIATE)."""
 
@@ -319,7 +322,7 @@ class Store:
                      limit: int | None = None, config: bool = True) -> list[dict]:
         """Studies in creation order, paged in SQL (``offset``, ``limit``); ``config=False`` leaves out
         the stored configuration (and its track CSV), which a list or a table never needs."""
-        q = self._page(select(*(study.c if config else SUMMARY_COLUMNS)), sweep_id, status, offset, limit)
+        q = self._page(select(*study.c) if config else SUMMARY_SELECT, sweep_id, status, offset, limit)
         with self.engine.connect() as conn:
             rows = [dict(r) for r in conn.execute(q).mappings()]
             if config:
@@ -330,11 +333,10 @@ class Store:
                    limit: int = 100) -> tuple[list[dict], int]:
         """One page of the list without configurations, and how many studies the filter matches, on
         one connection (what ``GET /api/studies`` answers, polled by the dashboard)."""
-        q = self._page(select(*SUMMARY_COLUMNS), sweep_id, status, offset, limit)
+        q = self._page(SUMMARY_SELECT, sweep_id, status, offset, limit)
         with self.engine.connect() as conn:
             rows = [dict(r) for r in conn.execute(q).mappings()]
-            total = conn.execute(self._filtered(select(func.count()).select_from(study), sweep_id,
-                                                status)).scalar_one()
+            total = conn.execute(self._filtered(STUDY_COUNT, sweep_id, status)).scalar_one()
         return rows, total
 
     def _page(self, q, sweep_id: str | None, status: str | None, offset: int, limit: int | None):
@@ -348,7 +350,7 @@ class Store:
         ids, out = list(ids), {}
         with self.engine.connect() as conn:
             for i in range(0, len(ids), 500):
-                q = select(*SUMMARY_COLUMNS).where(study.c.id.in_(ids[i:i + 500]))
+                q = SUMMARY_SELECT.where(study.c.id.in_(ids[i:i + 500]))
                 out.update({r["id"]: dict(r) for r in conn.execute(q).mappings()})
         return out
 
