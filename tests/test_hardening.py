@@ -487,3 +487,30 @@ def test_a_stalled_postgres_leaves_other_endpoints_fast_and_answers_503_in_time(
     while httpx.get(f"{base}/api/health", timeout=10).status_code != 200 and time.monotonic() < deadline:
         time.sleep(0.2)
     assert httpx.get(f"{base}/api/studies/{sid}", timeout=10).status_code == 200
+
+
+def test_list_pollers_share_one_store_read_and_see_this_servers_writes_at_once(db):
+    app = create_app(ApiSettings(db_url=db, token=TOKEN, list_cache_s=0.5))
+    other = Store(db)  # a worker's writes come from another process's store
+    with TestClient(app) as c:
+        first = c.post("/api/studies", json=body(), headers=AUTH).json()["id"]
+        assert c.get("/api/studies").json()["total"] == 1
+        seen = statements(app.state.store.engine)
+        other.create_study(*_study_fields(other, first))
+        cached = [c.get("/api/studies").json()["total"] for _ in range(20)]
+        assert cached == [1] * 20 and not seen  # 20 polls inside list_cache_s: no store read
+        time.sleep(0.6)
+        assert c.get("/api/studies").json()["total"] == 2  # after list_cache_s, the worker's change shows
+        c.post("/api/studies", json=body(seed=2), headers=AUTH)
+        assert c.get("/api/studies").json()["total"] == 3  # this server's own write: at once
+    with TestClient(create_app(ApiSettings(db_url=db, token=TOKEN, list_cache_s=0))) as c:
+        assert c.get("/api/studies").json()["total"] == 3
+        other.create_study(*_study_fields(other, first))
+        assert c.get("/api/studies").json()["total"] == 4  # list_cache_s = 0: no cache
+
+
+def _study_fields(store: Store, like: str) -> tuple[dict, dict]:
+    """The store fields and configuration of a copy of study ``like`` (a new row, as a worker's)."""
+    row = store.get_study(like)
+    fields = {k: row[k] for k in ("name", "mca", "scale", "preset", "track", "sampler", "seed", "budget")}
+    return fields, row["config"]

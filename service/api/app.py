@@ -20,6 +20,7 @@ from fastapi.staticfiles import StaticFiles
 
 from service.api.errors import BodySizeLimit, install_error_handlers
 from service.api.guards import Limits, install_guards
+from service.api.list_cache import ClearOnWrite, ListCache
 from service.api.models import build_models
 from service.api.routes import analysis, catalog, events, ratings, simulate, studies
 from service.api.settings import ApiSettings, SettingsError
@@ -54,6 +55,7 @@ def create_app(settings: ApiSettings, store: Store | None = None, limits: Limits
     app.state.store = store = store or Store(settings.db_url, busy_timeout_s=limits.db_busy_timeout_s)
     app.state.catalog = catalog.Catalog()
     app.state.simulation_limiter = anyio.CapacityLimiter(settings.max_concurrent_simulations)
+    app.state.list_cache = ListCache(settings.list_cache_s)
     models = build_models(settings)  # the bodies whose bounds are these settings' limits
 
     install_error_handlers(app)
@@ -84,6 +86,7 @@ def create_app(settings: ApiSettings, store: Store | None = None, limits: Limits
 
         app.add_middleware(CORSMiddleware, allow_origins=list(settings.cors_origins),
                            allow_methods=["GET", "POST"], allow_headers=["Authorization", "Content-Type"])
+    app.add_middleware(ClearOnWrite, cache=app.state.list_cache)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     install_guards(app, limits)
     return app

@@ -27,6 +27,11 @@ async def get_catalog(request: Request) -> Any:
     return request.app.state.catalog
 
 
+async def get_list_cache(request: Request) -> Any:
+    """The app's :class:`service.api.list_cache.ListCache` of ``GET /api/studies`` answers."""
+    return request.app.state.list_cache
+
+
 async def get_simulation_limiter(request: Request) -> Any:
     """The app's bound on concurrent ``POST /api/simulate`` rides (``max_concurrent_simulations``)."""
     return request.app.state.simulation_limiter

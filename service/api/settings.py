@@ -63,7 +63,10 @@ class ApiSettings(BaseSettings):
     ``POST /api/simulate`` may take at once; further requests wait their turn.
     ``sse_poll_s`` (0.5 s) is the store poll period of the event stream, ``sse_heartbeat_s``
     (15 s) the keep-alive comment period, ``sse_max_duration_s`` (1 h) closes a stream with a
-    ``timeout`` event (the client reconnects). ``cors_origins`` empty: no CORS headers at all.
+    ``timeout`` event (the client reconnects). ``list_cache_s`` (0.25 s): pollers asking for the
+    same page of ``GET /api/studies`` within it share one store read; this server's own writes
+    clear it at once, a worker's progress shows after at most this long (0: no cache).
+    ``cors_origins`` empty: no CORS headers at all.
     """
 
     model_config = SettingsConfigDict(env_prefix=ENV_PREFIX, frozen=True, extra="forbid",
@@ -82,6 +85,7 @@ class ApiSettings(BaseSettings):
     sse_poll_s: Seconds = 0.5
     sse_heartbeat_s: Seconds = 15.0
     sse_max_duration_s: Seconds = 3600.0
+    list_cache_s: Annotated[float, Field(ge=0, le=60, allow_inf_nan=False)] = 0.25
     cors_origins: Annotated[tuple[str, ...], NoDecode] = Field(
         (), validation_alias=AliasChoices("cors_origins", ENV_NAMES["cors_origins"]))
 
@@ -128,6 +132,8 @@ class ApiSettings(BaseSettings):
             f"paged lists return at most {self.max_page_size} rows per request (max_page_size)",
             f"at most {self.max_concurrent_simulations} simulations run at once "
             "(max_concurrent_simulations; others wait)",
+            f"GET /api/studies shares one store read among pollers for {self.list_cache_s:g} s; this "
+            "server's writes clear it (list_cache_s)",
             f"event streams poll the store every {self.sse_poll_s} s and close after "
             f"{self.sse_max_duration_s} s with a 'timeout' event (sse_poll_s, sse_max_duration_s)",
             "writes (every POST) need the bearer token; reads are open",

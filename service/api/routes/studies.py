@@ -14,8 +14,9 @@ from typing import Annotated, Any
 import anyio
 from fastapi import APIRouter, Depends, Header, HTTPException, Path, Query
 
-from service.api.deps import get_settings, get_store
+from service.api.deps import get_list_cache, get_settings, get_store
 from service.api.errors import InputProblem
+from service.api.list_cache import ListCache
 from service.api.models import (
     ApiModels,
     BestRide,
@@ -42,6 +43,7 @@ SweepId = Annotated[Name | None, Query(description="only the studies of this swe
 Offset = Annotated[int, Query(ge=0, le=2**31 - 1, description="rows to skip")]
 Limit = Annotated[int, Query(ge=1, description="rows per page (at most the server's max_page_size)")]
 StoreDep = Annotated[Store, Depends(get_store)]
+ListCacheDep = Annotated[ListCache, Depends(get_list_cache)]
 SettingsDep = Annotated[ApiSettings, Depends(get_settings)]
 IdempotencyKey = Annotated[Text | None, Header(alias="Idempotency-Key", min_length=1, max_length=200,
                                                description="a client-chosen unique key: a retried POST "
@@ -158,13 +160,19 @@ router = APIRouter(prefix="/api", tags=["studies"])
 
 
 @router.get("/studies", response_model=StudyList)
-async def list_studies(store: StoreDep, limit: PageLimit, status: StudyStatus | None = None,
-                       sweep_id: SweepId = None, offset: Offset = 0) -> StudyList:
+async def list_studies(store: StoreDep, cache: ListCacheDep, limit: PageLimit,
+                       status: StudyStatus | None = None, sweep_id: SweepId = None,
+                       offset: Offset = 0) -> StudyList:
     """Studies in creation order, optionally of one status or sweep; paged.  (``async``: the store
-    is read in one thread-pool call, not one for the route and one for its answer.)"""
-    rows, total = await anyio.to_thread.run_sync(
-        lambda: store.study_page(sweep_id=sweep_id, status=status, offset=offset, limit=limit))
-    return StudyList(total=total, offset=offset, studies=[study_summary(row) for row in rows])
+    is read in one thread-pool call, and pollers of the same page share it for ``list_cache_s``.)"""
+    key = (store.url, status, sweep_id, offset, limit)
+    page = cache.get(key)
+    if page is None:
+        rows, total = await anyio.to_thread.run_sync(
+            lambda: store.study_page(sweep_id=sweep_id, status=status, offset=offset, limit=limit))
+        page = StudyList(total=total, offset=offset, studies=[study_summary(row) for row in rows])
+        cache.put(key, page)
+    return page
 
 
 @router.get("/studies/{study_id}", response_model=StudyDetail, responses=NOT_FOUND)
