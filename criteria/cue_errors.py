@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from criteria.scale_factors import internal_scale_factor
+from criteria import kernels
 
 
 @dataclass(frozen=True)
@@ -24,25 +24,15 @@ class CueErrors:
     shape: np.ndarray
 
 
-def scale_error(f_V: np.ndarray, k_Sm: np.ndarray | float) -> np.ndarray:
-    """Δf_m,sc = f_Vm·(1 − k_Sm) (eq. 5.5)."""
-    return np.asarray(f_V, dtype=float) * (1.0 - np.asarray(k_Sm, dtype=float)[..., None])
-
-
-def shape_error(f_V: np.ndarray, f_S: np.ndarray, k_Sm: np.ndarray | float) -> np.ndarray:
-    """Δf_m,sh = k_Sm·f_Vm − f_Sm (eq. 5.5)."""
-    k_Sm = np.asarray(k_Sm, dtype=float)[..., None]
-    return k_Sm * np.asarray(f_V, dtype=float) - np.asarray(f_S, dtype=float)
-
-
 def cue_errors(f_V: np.ndarray, f_S: np.ndarray) -> CueErrors:
-    """k_Sm (eq. 5.4) and the scale/shape error signals (eq. 5.5) of every axis (rows)."""
-    f_V = np.atleast_2d(np.asarray(f_V, dtype=float))
-    f_S = np.atleast_2d(np.asarray(f_S, dtype=float))
-    if f_V.shape != f_S.shape:
+    """k_Sm (eq. 5.4) and the scale/shape error signals Δ_sc = f_V·(1 − k_Sm), Δ_sh = k_Sm·f_V − f_S
+    (eq. 5.5) of every axis (rows); one compiled pass (``criteria.kernels.cue_errors``)."""
+    f_V = np.ascontiguousarray(np.atleast_2d(np.asarray(f_V, dtype=float)))
+    f_S = np.ascontiguousarray(np.atleast_2d(np.asarray(f_S, dtype=float)))
+    if f_V.shape != f_S.shape or f_V.ndim != 2:
         raise ValueError(f"cue_errors: target shape {f_V.shape} differs from simulated shape {f_S.shape}")
-    k_Sm = np.atleast_1d(internal_scale_factor(f_S, f_V))
-    return CueErrors(k_Sm=k_Sm, scale=scale_error(f_V, k_Sm), shape=shape_error(f_V, f_S, k_Sm))
+    k_Sm, scale, shape = kernels.cue_errors(f_V, f_S)
+    return CueErrors(k_Sm=k_Sm, scale=scale, shape=shape)
 
 
 def max_shape_error(f_V: np.ndarray, f_S: np.ndarray) -> float:

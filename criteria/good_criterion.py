@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from criteria import kernels
 from criteria.cue_errors import CueErrors, cue_errors
-from criteria.finite_difference import time_derivative
 
 PARTIAL_KEYS = ("lambda1f_sc", "lambda1f_sh", "lambda1w_sc", "lambda1w_sh",
                 "lambda2f_sc", "lambda2f_sh", "lambda2w_sc", "lambda2w_sh")
@@ -63,28 +63,22 @@ def _term(value: float, norm: float) -> float:
 def good_criterion_from_errors(force: CueErrors, rotation: CueErrors, f_V: np.ndarray, omega_V: np.ndarray,
                                omega_S: np.ndarray, omega_Sz: np.ndarray, Ts: float,
                                scheme: str = "central2") -> GoodCriterion:
-    """Good criterion from precomputed cue errors of f (rows x, y) and ω (rows roll, pitch)."""
+    """Good criterion from precomputed cue errors of f (rows x, y) and ω (rows roll, pitch).
+
+    The sums over the samples, the rates (``derivative_scheme``) and the norms are one compiled
+    pass (``criteria.kernels.good_levels``): level 1 of error e is
+    ``np.sqrt(np.sum(e ** 2, axis=0)).sum() / n``, level 2 the same of ``time_derivative(e)``.
+    """
     f_V = np.atleast_2d(np.asarray(f_V, dtype=float))
     omega_V = np.atleast_2d(np.asarray(omega_V, dtype=float))
     omega_S = np.atleast_2d(np.asarray(omega_S, dtype=float))
     omega_Sz = np.asarray(omega_Sz, dtype=float)
-    # errors: (4, M, N) in the order f_sc, f_sh, w_sc, w_sh
-    errors = np.stack((force.scale, force.shape, rotation.scale, rotation.shape))
-    n = errors.shape[-1] - 1
     omega_sum = np.vstack((omega_V + omega_S, omega_Sz[None, :]))
-    stacked = np.concatenate((errors.reshape(-1, errors.shape[-1]), f_V, omega_sum))
-    rates = time_derivative(stacked, Ts, scheme)
-    n_err = errors.shape[0] * errors.shape[1]
-    error_rates = rates[:n_err].reshape(errors.shape)
-    f_V_dot = rates[n_err:n_err + f_V.shape[0]]
-    omega_sum_dot = rates[n_err + f_V.shape[0]:]
-    level1 = np.sqrt(np.sum(errors ** 2, axis=1)).sum(axis=-1) / n
-    level2 = np.sqrt(np.sum(error_rates ** 2, axis=1)).sum(axis=-1) / n
+    rows = (np.ascontiguousarray(x) for x in (force.scale, force.shape, rotation.scale, rotation.shape, f_V))
+    sums = kernels.good_levels(*rows, omega_sum, float(Ts), kernels.scheme_code(scheme))
+    level1, level2 = sums[0:4], sums[4:8]
     partial = dict(zip(PARTIAL_KEYS, (*level1.tolist(), *level2.tolist()), strict=True))
-    f_norm = float(np.max(np.abs(f_V)))
-    f_dot_norm = float(np.max(np.abs(f_V_dot)))
-    omega_norm = float(np.max(np.abs(omega_sum)))
-    omega_dot_norm = float(np.max(np.abs(omega_sum_dot)))
+    f_norm, f_dot_norm, omega_norm, omega_dot_norm = sums[8:12].tolist()
     l1f, l1w = level1[0] + level1[1], level1[2] + level1[3]
     l2f, l2w = level2[0] + level2[1], level2[2] + level2[3]
     return GoodCriterion(

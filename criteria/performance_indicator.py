@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from criteria.finite_difference import time_derivative
+from criteria import kernels
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,11 @@ def average_square_error(error: np.ndarray, measure: str = "rms") -> float:
 
     ``measure="rms"`` returns its square root, ``"mse"`` the mean itself.
     """
-    mean_sq = float(np.mean(np.sum(np.atleast_2d(error) ** 2, axis=0)))
+    return _measured(float(np.mean(np.sum(np.atleast_2d(error) ** 2, axis=0))), measure)
+
+
+def _measured(mean_sq: float, measure: str) -> float:
+    """The mean square as ``measure`` reads it: its root (``rms``) or itself (``mse``)."""
     if measure == "rms":
         return float(np.sqrt(mean_sq))
     if measure == "mse":
@@ -46,15 +50,15 @@ def average_square_error(error: np.ndarray, measure: str = "rms") -> float:
 def performance_indicator(f_V: np.ndarray, f_S: np.ndarray, omega_V: np.ndarray, omega_S: np.ndarray,
                           Ts: float, a_max: float, omega_max: float, scheme: str = "central2",
                           measure: str = "rms") -> PerformanceIndicator:
-    """λ1, λ2 (eq. 5.2) from target/simulated specific forces and angular velocities, (M, N) arrays."""
+    """λ1, λ2 (eq. 5.2) from target/simulated specific forces and angular velocities, (M, N) arrays.
+
+    The mean squares of the errors and of their rates are one compiled pass
+    (``criteria.kernels.error_mean_squares``, the arithmetic of ``average_square_error``)."""
     e_f = np.atleast_2d(np.asarray(f_V, dtype=float) - np.asarray(f_S, dtype=float))
     e_w = np.atleast_2d(np.asarray(omega_V, dtype=float) - np.asarray(omega_S, dtype=float))
-    rates = time_derivative(np.vstack((e_f, e_w)), Ts, scheme)
-    m = e_f.shape[0]
-    l1f = average_square_error(e_f, measure)
-    l1w = average_square_error(e_w, measure)
-    l2f = average_square_error(rates[:m], measure)
-    l2w = average_square_error(rates[m:], measure)
+    mean_squares = kernels.error_mean_squares(np.ascontiguousarray(e_f), np.ascontiguousarray(e_w), float(Ts),
+                                              kernels.scheme_code(scheme))
+    l1f, l1w, l2f, l2w = (_measured(v, measure) for v in mean_squares.tolist())
     return PerformanceIndicator(
         lambda1=100.0 * (l1f / a_max + l1w / omega_max),
         lambda2=100.0 * (l2f / a_max + l2w / omega_max),

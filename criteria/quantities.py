@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from criteria import kernels
 from criteria.cue_errors import CueErrors, cue_errors
 from criteria.profile import CriteriaProfile
 from criteria.scale_factors import global_scale_factor, mca_scale_factor, translational_ratio
@@ -61,6 +62,10 @@ class CueQuantities:
         return max(self.e_f_sh, self.e_f_sh_surge) if surge else self.e_f_sh
 
 
+def _series(x: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=float)
+
+
 def force_signals(motion: SimulatedMotion) -> tuple[np.ndarray, np.ndarray]:
     """(f_V, f_S) as (2, N) arrays, rows surge x and lateral y; f_V is the scaled target."""
     return np.vstack((motion.f_Vx, motion.f_Vy)), np.vstack((motion.f_x, motion.f_y))
@@ -74,22 +79,16 @@ def cue_quantities(motion: SimulatedMotion, profile: CriteriaProfile,
     """
     if force_errors is None:
         force_errors = cue_errors(*force_signals(motion))
-    # rows = box coordinates with time contiguous in memory (reducing an (N, 7) array along
-    # its first axis, or a non-contiguous stack, is ~20x slower)
-    pose = np.empty((len(POSE_COORDINATES), motion.t.size))
-    pose[:-1] = np.asarray(motion.ee_pose, dtype=float).T
-    pose[-1] = motion.alpha
-    lo = pose.min(axis=-1)
-    hi = pose.max(axis=-1)
-    abs_shape = np.abs(force_errors.shape).max(axis=-1)
-    rates = np.vstack((motion.omega_x, motion.omega_y, motion.omega_dot_x, motion.omega_dot_y))
-    rate = np.abs(rates).max(axis=-1)
+    lo, hi = kernels.pose_extremes(np.ascontiguousarray(motion.ee_pose, dtype=float), _series(motion.alpha))
+    abs_shape = kernels.row_max_abs(np.ascontiguousarray(force_errors.shape))
+    rate = [kernels.max_abs(_series(x)) for x in (motion.omega_x, motion.omega_y, motion.omega_dot_x,
+                                                   motion.omega_dot_y)]
     k_S1 = mca_scale_factor(motion.f_y, motion.f_Vy)
     return CueQuantities(
         pose_min=dict(zip(POSE_COORDINATES, lo.tolist(), strict=True)),
         pose_max=dict(zip(POSE_COORDINATES, hi.tolist(), strict=True)),
-        max_abs_phi=float(np.max(np.abs(motion.phi))),
-        max_abs_theta=float(np.max(np.abs(motion.theta))),
+        max_abs_phi=float(kernels.max_abs(_series(motion.phi))),
+        max_abs_theta=float(kernels.max_abs(_series(motion.theta))),
         max_omega_roll=float(rate[0]),
         max_omega_pitch=float(rate[1]),
         max_omega_dot_roll=float(rate[2]),

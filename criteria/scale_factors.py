@@ -8,28 +8,31 @@ the ratio); eq. 5.4 is printed as sums over the samples and is computed as sums.
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import trapezoid
+
+from criteria import kernels
 
 
-def _ratio(numerator: np.ndarray, denominator: np.ndarray) -> np.ndarray | float:
-    numerator = np.asarray(numerator, dtype=float)
-    denominator = np.asarray(denominator, dtype=float)
-    safe = np.where(denominator > 0, denominator, 1.0)
-    out = np.where(denominator > 0, numerator / safe, 0.0)
-    return float(out) if out.ndim == 0 else out
+def _series(x: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=float)
 
 
-def integral_ratio(simulated: np.ndarray, target: np.ndarray) -> np.ndarray | float:
-    """∫|simulated|dt / ∫|target|dt along the last axis, trapezoid rule; 0 if the target is 0."""
-    return _ratio(trapezoid(np.abs(simulated), axis=-1), trapezoid(np.abs(target), axis=-1))
+def integral_ratio(simulated: np.ndarray, target: np.ndarray) -> float:
+    """∫|simulated|dt / ∫|target|dt of two 1-D series, trapezoid rule; 0 if the target is 0."""
+    simulated, target = _series(simulated), _series(target)
+    if simulated.ndim != 1 or simulated.shape != target.shape:
+        raise ValueError(f"integral_ratio: expected two 1-D series of one length, got shapes "
+                         f"{simulated.shape} and {target.shape}")
+    return float(kernels.integral_ratio(simulated, target))
 
 
 def internal_scale_factor(f_S: np.ndarray, f_V: np.ndarray) -> np.ndarray | float:
     """k_Sm = Σ_j |f_Sm^j| / Σ_j |f_Vm^j| per axis (eq. 5.4); 0 for an all-zero target axis.
 
-    Arrays are (..., N) with time last; one factor per leading index (axis m).
+    Arrays are (M, N) with time last (one factor per row, axis m) or one series (a float).
     """
-    return _ratio(np.abs(f_S).sum(axis=-1), np.abs(f_V).sum(axis=-1))
+    f_S, f_V = np.asarray(f_S, dtype=float), np.asarray(f_V, dtype=float)
+    k = kernels.cue_errors(_series(np.atleast_2d(f_V)), _series(np.atleast_2d(f_S)))[0]
+    return float(k[0]) if f_V.ndim == 1 else k
 
 
 def mca_scale_factor(f_Sy: np.ndarray, f_Vy_scaled: np.ndarray) -> float:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mcas.kernels.arrays import first_nonfinite
 from mcas.motion import SimulatedMotion
 
 SERIES_FIELDS = ("a_Sy", "f_x", "f_y", "omega_x", "omega_y", "omega_z", "omega_dot_x", "omega_dot_y",
@@ -25,12 +26,10 @@ def _check_shape(name: str, values: object, n: int) -> np.ndarray:
     return arr
 
 
-def _check_finite(names: tuple[str, ...], rows: np.ndarray) -> None:
-    bad = ~np.isfinite(rows)
-    if bad.any():
-        field, row = (int(i) for i in np.argwhere(bad)[0])
-        raise MotionInputError(f"SimulatedMotion.{names[field]}: non-finite value {float(rows[field, row])} "
-                               f"at row {row}")
+def _check_finite(name: str, values: np.ndarray) -> None:
+    row = first_nonfinite(np.ascontiguousarray(values))
+    if row >= 0:
+        raise MotionInputError(f"SimulatedMotion.{name}: non-finite value {float(values[row])} at row {row}")
 
 
 def validate_motion(motion: SimulatedMotion) -> None:
@@ -41,25 +40,25 @@ def validate_motion(motion: SimulatedMotion) -> None:
     if t.ndim != 1 or t.size < 3:
         raise MotionInputError(f"SimulatedMotion.t: need a 1-D time vector of at least 3 samples, "
                                f"got shape {t.shape}")
-    _check_finite(("t",), t[None, :])
+    _check_finite("t", t)
     steps = np.diff(t)
     if not (steps > 0).all():
         row = int(np.argmax(steps <= 0)) + 1
         raise MotionInputError(f"SimulatedMotion.t: not strictly increasing at row {row}")
     n = t.size
-    names = (*SERIES_FIELDS, "target.f_y", "target.omega_x")
-    series = [_check_shape(name, getattr(motion, name), n) for name in SERIES_FIELDS]
-    series += [_check_shape("target.f_y", motion.target.f_y, n),
-               _check_shape("target.omega_x", motion.target.omega_x, n)]
-    _check_finite(names, np.vstack(series))
+    series = [(name, getattr(motion, name)) for name in SERIES_FIELDS]
+    series += [("target.f_y", motion.target.f_y), ("target.omega_x", motion.target.omega_x)]
+    checked = [(name, _check_shape(name, values, n)) for name, values in series]
+    for name, values in checked:
+        _check_finite(name, values)
     pose = np.asarray(motion.ee_pose, dtype=float)
     columns = SimulatedMotion.EE_POSE_COLUMNS
     if pose.shape != (n, len(columns)):
         raise MotionInputError(f"SimulatedMotion.ee_pose: shape {pose.shape}, expected ({n}, {len(columns)}) "
                                f"with columns {columns}")
-    bad = ~np.isfinite(pose)
-    if bad.any():
-        row, col = (int(i) for i in np.argwhere(bad)[0])
+    first = first_nonfinite(np.ascontiguousarray(pose).ravel())
+    if first >= 0:
+        row, col = divmod(first, len(columns))
         raise MotionInputError(f"SimulatedMotion.ee_pose: non-finite value at row {row}, "
                                f"column {columns[col]}")
     if not np.isfinite(motion.target.k) or motion.target.k <= 0:
