@@ -28,6 +28,13 @@ import numpy as np
 
 from mcas.blocks.rate_limiter import limit_rate_and_acceleration
 from mcas.kernels import compiled
+from mcas.kernels.arrays import (
+    cumulative_trapezoid,
+    first_nonfinite,
+    gradient,
+    gradient_columns,
+    unwrap,
+)
 from mcas.motion import CylindricalMotion, G, MCAOutput, SimulatedMotion, Target
 from mcas.plant.profile import PlantProfile, load_plant_profile
 
@@ -61,24 +68,22 @@ def _series(name: str, value: object, n: int) -> np.ndarray:
     if arr.shape != (n,):
         raise PlantInputError(f"plant: {name} must have shape ({n},) like the target time grid, "
                               f"got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+    bad = first_nonfinite(np.ascontiguousarray(arr))
+    if bad >= 0:
         raise PlantInputError(f"plant: {name} is not finite at sample {bad}")
     return arr
 
 
 def _derivative(x: np.ndarray, Ts: float) -> np.ndarray:
-    """Time derivative along axis 0: 2nd-order central differences, 2nd-order one-sided at the edges."""
-    return np.gradient(x, Ts, axis=0, edge_order=2)
+    """Time derivative of a series: ``numpy.gradient(x, Ts, edge_order=2)`` (2nd-order central
+    differences, 2nd-order one-sided at the edges), compiled."""
+    return gradient(np.ascontiguousarray(x, dtype=float), float(Ts))
 
 
-def _cumulative_trapezoid(y: np.ndarray, d: float | np.ndarray) -> np.ndarray:
-    """∫y by the trapezoidal rule from 0 with steps ``d``: the arithmetic of
-    ``scipy.integrate.cumulative_trapezoid(y, dx=d or x, initial=0)`` without its ~0.2 ms of checks."""
-    out = np.empty(y.size)
-    out[0] = 0.0
-    np.cumsum(d * (y[1:] + y[:-1]) / 2.0, out=out[1:])
-    return out
+def _cumulative_trapezoid(y: np.ndarray, d: float) -> np.ndarray:
+    """∫y by the trapezoidal rule from 0 with step ``d``: the arithmetic of
+    ``scipy.integrate.cumulative_trapezoid(y, dx=d, initial=0)`` without its ~0.2 ms of checks."""
+    return cumulative_trapezoid(np.ascontiguousarray(y, dtype=float), float(d))
 
 
 def _dedup(*groups: tuple[str, ...]) -> tuple[str, ...]:
@@ -167,17 +172,33 @@ def body_rates(phi: np.ndarray, theta: np.ndarray, phi_dot: np.ndarray, theta_do
     ω_x = φ̇ − ψ̇·sinθ, ω_y = θ̇·cosφ + ψ̇·cosθ·sinφ, ω_z = −θ̇·sinφ + ψ̇·cosθ·cosφ.
     Returns an array of shape (n, 3).
     """
-    return _body_rates(*(np.ascontiguousarray(a, dtype=float)
-                         for a in (phi, theta, phi_dot, theta_dot, psi_dot)))
+    phi, theta = _contiguous(phi), _contiguous(theta)
+    return _body_rates(_trig(phi, theta, np.zeros(phi.size)), *(_contiguous(a) for a in (phi_dot, theta_dot,
+                                                                                         psi_dot)))
+
+
+def _contiguous(a: object) -> np.ndarray:
+    return np.ascontiguousarray(np.atleast_1d(a), dtype=float)
 
 
 @compiled
-def _body_rates(phi, theta, phi_dot, theta_dot, psi_dot):
+def _trig(phi, theta, psi):
+    """(6, n): sin φ, cos φ, sin θ, cos θ, sin ψ, cos ψ — computed once for the rates and eq. 3.3."""
     n = phi.size
+    sc = np.empty((6, n))
+    for k in range(n):
+        sc[0, k], sc[1, k] = math.sin(phi[k]), math.cos(phi[k])
+        sc[2, k], sc[3, k] = math.sin(theta[k]), math.cos(theta[k])
+        sc[4, k], sc[5, k] = math.sin(psi[k]), math.cos(psi[k])
+    return sc
+
+
+@compiled
+def _body_rates(sc, phi_dot, theta_dot, psi_dot):
+    n = phi_dot.size
     w = np.empty((n, 3))
     for k in range(n):
-        s_phi, c_phi = math.sin(phi[k]), math.cos(phi[k])
-        s_th, c_th = math.sin(theta[k]), math.cos(theta[k])
+        s_phi, c_phi, s_th, c_th = sc[0, k], sc[1, k], sc[2, k], sc[3, k]
         w[k, 0] = phi_dot[k] - psi_dot[k] * s_th
         w[k, 1] = theta_dot[k] * c_phi + psi_dot[k] * c_th * s_phi
         w[k, 2] = -theta_dot[k] * s_phi + psi_dot[k] * c_th * c_phi
@@ -190,44 +211,46 @@ def bryant_matrix(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np.nda
     Written out (compiled) rather than ``scipy.spatial.transform.Rotation.from_euler("ZYX", …)``
     (same matrix, tested) because the latter costs ~3.5 ms on 3571 samples, the whole plant budget.
     """
-    return _bryant(*(np.ascontiguousarray(np.atleast_1d(a), dtype=float) for a in (phi, theta, psi)))
-
-
-@compiled
-def _bryant(phi, theta, psi):
-    n = phi.size
-    m = np.empty((n, 3, 3))
-    for k in range(n):
-        s_phi, c_phi = math.sin(phi[k]), math.cos(phi[k])
-        s_th, c_th = math.sin(theta[k]), math.cos(theta[k])
-        s_psi, c_psi = math.sin(psi[k]), math.cos(psi[k])
-        m[k, 0, 0] = c_psi * c_th
-        m[k, 0, 1] = c_psi * s_th * s_phi - s_psi * c_phi
-        m[k, 0, 2] = c_psi * s_th * c_phi + s_psi * s_phi
-        m[k, 1, 0] = s_psi * c_th
-        m[k, 1, 1] = s_psi * s_th * s_phi + c_psi * c_phi
-        m[k, 1, 2] = s_psi * s_th * c_phi - c_psi * s_phi
-        m[k, 2, 0] = -s_th
-        m[k, 2, 1] = c_th * s_phi
-        m[k, 2, 2] = c_th * c_phi
+    sc = _trig(_contiguous(phi), _contiguous(theta), _contiguous(psi))
+    m = np.empty((sc.shape[1], 3, 3))
+    for k in range(sc.shape[1]):
+        _rotation(sc, k, m[k])
     return m
 
 
 @compiled
-def _head_motion(R, alpha, z, R_dot, R_ddot, alpha_dot, alpha_ddot, z_ddot, R_S, omega, omega_dot,
-                 d, ee_offset):
-    """Head position p_H, specific force f in K_Ps and EE position of every sample (compiled).
+def _rotation(sc, k, m):
+    """Eq. 3.3 of sample k from the sines and cosines ``sc`` (``_trig``) into the 3×3 ``m``."""
+    s_phi, c_phi, s_th, c_th, s_psi, c_psi = sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k]
+    m[0, 0] = c_psi * c_th
+    m[0, 1] = c_psi * s_th * s_phi - s_psi * c_phi
+    m[0, 2] = c_psi * s_th * c_phi + s_psi * s_phi
+    m[1, 0] = s_psi * c_th
+    m[1, 1] = s_psi * s_th * s_phi + c_psi * c_phi
+    m[1, 2] = s_psi * s_th * c_phi - c_psi * s_phi
+    m[2, 0] = -s_th
+    m[2, 1] = c_th * s_phi
+    m[2, 2] = c_th * c_phi
 
-    Per sample: the centre's cylindrical acceleration (eq. 4.7) in K_0, a_H = a_C + R_S·(ω̇×d +
-    ω×(ω×d)), f = R_Sᵀ(a_H − g_vec) (eq. 3.7-3.8), EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2).
+
+@compiled
+def _head_motion(R, alpha, z, R_dot, R_ddot, alpha_dot, alpha_ddot, z_ddot, sc, omega, omega_dot,
+                 d, ee_offset, phi, theta, psi):
+    """Head position p_H, specific force f in K_Ps and EE pose of every sample (compiled).
+
+    Per sample: R_S (eq. 3.3, ``_rotation``), the centre's cylindrical acceleration (eq. 4.7) in
+    K_0, a_H = a_C + R_S·(ω̇×d + ω×(ω×d)), f = R_Sᵀ(a_H − g_vec) (eq. 3.7-3.8),
+    EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2); the pose's angles are the cabin's (φ, θ, ψ).
     """
     n = R.size
     p_H = np.empty((n, 3))
     f = np.empty((n, 3))
-    ee = np.empty((n, 3))
+    ee = np.empty((n, 6))
     d0, d1, d2 = d[0], d[1], d[2]
     rel = np.empty(3)
+    m = np.empty((3, 3))
     for k in range(n):
+        _rotation(sc, k, m)
         a_r = R_ddot[k] - R[k] * alpha_dot[k] ** 2
         a_alpha = R[k] * alpha_ddot[k] + 2.0 * R_dot[k] * alpha_dot[k]
         c, s = math.cos(alpha[k]), math.sin(alpha[k])
@@ -237,7 +260,6 @@ def _head_motion(R, alpha, z, R_dot, R_ddot, alpha_dot, alpha_ddot, z_ddot, R_S,
         rel[0] = (q1 * d2 - q2 * d1) + (w1 * u2 - w2 * u1)
         rel[1] = (q2 * d0 - q0 * d2) + (w2 * u0 - w0 * u2)
         rel[2] = (q0 * d1 - q1 * d0) + (w0 * u1 - w1 * u0)
-        m = R_S[k]
         a_H0 = (a_r * c - a_alpha * s) + (m[0, 0] * rel[0] + m[0, 1] * rel[1] + m[0, 2] * rel[2])
         a_H1 = (a_r * s + a_alpha * c) + (m[1, 0] * rel[0] + m[1, 1] * rel[1] + m[1, 2] * rel[2])
         a_H2 = z_ddot[k] + (m[2, 0] * rel[0] + m[2, 1] * rel[1] + m[2, 2] * rel[2]) + G
@@ -249,7 +271,34 @@ def _head_motion(R, alpha, z, R_dot, R_ddot, alpha_dot, alpha_ddot, z_ddot, R_S,
         for i in range(3):
             ee[k, i] = p_H[k, i] - (m[i, 0] * ee_offset[0] + m[i, 1] * ee_offset[1]
                                     + m[i, 2] * ee_offset[2])
+        ee[k, 3], ee[k, 4], ee[k, 5] = phi[k], theta[k], psi[k]
     return p_H, f, ee
+
+
+@compiled
+def _head_cylindrical(p_H, psi0):
+    """The head's R_H = hypot(x, y), α_H = unwrap(atan2(y, x)) on the centre's turn (ψ(0)) and its
+    tangential arc length S_y = R_H(0)·α_H(0) + ∫R_H dα_H (trapezoid rule)."""
+    n = p_H.shape[0]
+    R_H = np.empty(n)
+    raw = np.empty(n)
+    for k in range(n):
+        R_H[k] = math.hypot(p_H[k, 0], p_H[k, 1])
+        raw[k] = math.atan2(p_H[k, 1], p_H[k, 0])
+    alpha_H = unwrap(raw)
+    turn = 2.0 * math.pi * np.rint((psi0 - alpha_H[0]) / (2.0 * math.pi))
+    for k in range(n):
+        alpha_H[k] += turn
+    S_y = np.empty(n)
+    S_y[0] = 0.0
+    acc = 0.0
+    for k in range(1, n):
+        acc += (alpha_H[k] - alpha_H[k - 1]) * (R_H[k] + R_H[k - 1]) / 2.0
+        S_y[k] = acc
+    start = R_H[0] * alpha_H[0]
+    for k in range(n):
+        S_y[k] = start + S_y[k]
+    return R_H, alpha_H, S_y
 
 
 def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None = None,
@@ -296,19 +345,15 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
         theta_dot = _derivative(theta, Ts)
 
     psi, psi_dot = c["alpha"], c["alpha_dot"]
-    omega = body_rates(phi, theta, phi_dot, theta_dot, psi_dot)
-    omega_dot = _derivative(omega, Ts)
-    R_S = bryant_matrix(phi, theta, psi)  # eq. 3.3
-    cyl = (np.ascontiguousarray(c[name], dtype=float)
-           for name in ("R", "alpha", "z", "R_dot", "R_ddot", "alpha_dot", "alpha_ddot", "z_ddot"))
-    p_H, f, ee = _head_motion(*cyl, R_S, omega, omega_dot, np.array([d_fwd, 0.0, d_up]),
-                              np.array([profile.b_E, 0.0, profile.a_E]))
-    ee_pose = np.column_stack((ee, phi, theta, psi))
-
-    R_H = np.hypot(p_H[:, 0], p_H[:, 1])
-    alpha_H = np.unwrap(np.arctan2(p_H[:, 1], p_H[:, 0]))
-    alpha_H += 2.0 * np.pi * np.round((psi[0] - alpha_H[0]) / (2.0 * np.pi))  # same turn as the centre
-    S_y = R_H[0] * alpha_H[0] + _cumulative_trapezoid(R_H, np.diff(alpha_H))
+    phi, theta, psi = _contiguous(phi), _contiguous(theta), _contiguous(psi)
+    sc = _trig(phi, theta, psi)
+    omega = _body_rates(sc, *(_contiguous(a) for a in (phi_dot, theta_dot, psi_dot)))
+    omega_dot = gradient_columns(omega, Ts)
+    cyl = (_contiguous(c[name]) for name in ("R", "alpha", "z", "R_dot", "R_ddot", "alpha_dot", "alpha_ddot",
+                                             "z_ddot"))
+    p_H, f, ee_pose = _head_motion(*cyl, sc, omega, omega_dot, np.array([d_fwd, 0.0, d_up]),
+                                   np.array([profile.b_E, 0.0, profile.a_E]), phi, theta, psi)
+    R_H, alpha_H, S_y = _head_cylindrical(p_H, float(psi[0]))
 
     return SimulatedMotion(
         target=target, t=t, a_Sy=a_Sy,
