@@ -31,9 +31,13 @@ def highpass_2nd_polys(omega_n: float, zeta: float) -> Polys:
 
 
 def highpass_3rd_polys(omega_n: float, zeta: float, omega_b: float) -> Polys:
-    """HPa(s) = s²/(s² + 2ζω_n s + ω_n²) · s/(s + ω_b)  (eq. 4.1, 4.6)."""
-    num, den = highpass_2nd_polys(omega_n, zeta)
-    return np.polymul(num, [1.0, 0.0]), np.polymul(den, [1.0, omega_b])
+    """HPa(s) = s²/(s² + 2ζω_n s + ω_n²) · s/(s + ω_b)  (eq. 4.1, 4.6).
+
+    The product written out, s³ / (s³ + (2ζω_n + ω_b)s² + (ω_n² + 2ζω_n·ω_b)s + ω_n²·ω_b): the
+    coefficients of ``np.polymul`` bit for bit (each a sum of at most two products), in 1/50 the time.
+    """
+    c1, c0 = 2.0 * zeta * omega_n, omega_n**2
+    return np.array([1.0, 0.0, 0.0, 0.0]), np.array([1.0, c1 + omega_b, c1 * omega_b + c0, c0 * omega_b])
 
 
 def lowpass_2nd_polys(omega_n: float, zeta: float) -> Polys:
@@ -60,26 +64,35 @@ def bilinear_polys(num: np.ndarray, den: np.ndarray, Ts: float) -> tuple[np.ndar
     """Tustin transform of b(s)/a(s): s = (2/Ts)(z − 1)/(z + 1), both sides times (z + 1)^D.
 
     Returns (b, a) in powers of z⁻¹ with a[0] = 1 and b padded to the length of a.  The same
-    coefficients as ``scipy.signal.bilinear`` (to rounding), in ~20 µs instead of ~1 ms: MCAs
-    design their filters on every evaluation.
+    coefficients as ``scipy.signal.bilinear`` (to rounding), in a few µs instead of ~1 ms: MCAs
+    design their filters on every evaluation (Python floats: a filter has at most 5 coefficients).
     """
-    num = np.trim_zeros(np.atleast_1d(np.asarray(num, dtype=float)), "f")
-    den = np.trim_zeros(np.atleast_1d(np.asarray(den, dtype=float)), "f")
-    D = max(num.size, den.size) - 1
+    num, den = _leading_zeros_trimmed(num), _leading_zeros_trimmed(den)
+    D = max(len(num), len(den)) - 1
     basis = _tustin_basis(D, float(Ts))
 
-    def substitute(p: np.ndarray) -> np.ndarray:
-        out = np.zeros(D + 1)
+    def substitute(p: list[float]) -> list[float]:
+        out = [0.0] * (D + 1)
         for i, coef in enumerate(p):
-            out += coef * basis[p.size - 1 - i]
+            row = basis[len(p) - 1 - i]
+            for j in range(D + 1):
+                out[j] += coef * row[j]
         return out
 
     b, a = substitute(num), substitute(den)
-    return b / a[0], a / a[0]
+    a0 = a[0]
+    return np.array([v / a0 for v in b]), np.array([v / a0 for v in a])
+
+
+def _leading_zeros_trimmed(p: np.ndarray) -> list[float]:
+    """The coefficients as floats without leading zeros (``np.trim_zeros(p, "f")``)."""
+    values = np.asarray(p, dtype=float).ravel().tolist()
+    first = next((i for i, v in enumerate(values) if v != 0.0), len(values))
+    return values[first:]
 
 
 @lru_cache(maxsize=64)
-def _tustin_basis(D: int, Ts: float) -> tuple[np.ndarray, ...]:
+def _tustin_basis(D: int, Ts: float) -> tuple[tuple[float, ...], ...]:
     """(2/Ts)^k (z − 1)^k (z + 1)^(D−k), k = 0..D, descending powers of z."""
     out = []
     for k in range(D + 1):
@@ -88,7 +101,7 @@ def _tustin_basis(D: int, Ts: float) -> tuple[np.ndarray, ...]:
             p = np.polymul(p, [1.0, -1.0])
         for _ in range(D - k):
             p = np.polymul(p, [1.0, 1.0])
-        out.append((2.0 / Ts) ** k * p)
+        out.append(tuple(((2.0 / Ts) ** k * p).tolist()))
     return tuple(out)
 
 
