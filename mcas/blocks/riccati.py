@@ -14,7 +14,7 @@ Two thesis layouts of the augmented state are built:
   x_e = x_S − x_V.
 
 ``solve_washout`` solves eq. 4.32-4.33 (cross term R12 = CᵀGD) with
-``scipy.linalg.solve_continuous_are`` and returns u_S = −F x and the washout filters
+scipy's ``solve_continuous_are`` algorithm (``solve_care``) and returns u_S = −F x and the washout filters
 W(s): u_V → u_S.  With C_n = I the noise states *are* u_V, so W is the closed loop of the other
 states with x_n replaced by the input u_V — a state-space realisation of eq. 4.34 / 4.53 built
 without any polynomial expansion:
@@ -31,10 +31,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cache
 
 import control
 import numpy as np
 from scipy import linalg
+from scipy.linalg.lapack import get_lapack_funcs
 
 ZERO_STAR = 1e-5
 """0* of Sivan et al. (1982): the diagonal of the simulator-state integrators A_c (eq. 4.29)."""
@@ -216,12 +218,116 @@ class WashoutSolution:
         return np.linalg.eigvals(np.asarray(self.W.A))
 
 
+@cache
+def _lapack() -> tuple:
+    """The double-precision LAPACK routines of ``solve_continuous_are``: gebal, geqrf, orgqr, gges, tgsen."""
+    return get_lapack_funcs(("gebal", "geqrf", "orgqr", "gges", "tgsen"), (np.empty((2, 2)),))
+
+
+def _optimal_lwork(result: tuple) -> int:
+    """The workspace size a LAPACK query (``lwork=-1``) returned, as scipy reads it."""
+    return int(result[-2][0].real.astype(np.int_))
+
+
+def _lhp(alphar: np.ndarray, alphai: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """Eigenvalues α/β of the pencil in the open left half plane (scipy's ``ordqz(sort="lhp")``)."""
+    alpha = alphar + alphai * 1.j
+    out = np.zeros(alpha.shape, dtype=bool)
+    nonzero = beta != 0
+    out[nonzero] = np.real(alpha[nonzero] / beta[nonzero]) < 0.0
+    return out
+
+
+def solve_care(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The stabilising P of AᵀP + PA − (PB + S)R⁻¹(BᵀP + Sᵀ) + Q = 0 (eq. 4.33, real matrices).
+
+    ``scipy.linalg.solve_continuous_are(a, b, q, r, s=s)`` step for step — the extended Hamiltonian
+    pencil of Arnold & Laub with Benner's symplectic balancing, its deflation by a QR of the last n
+    columns, the QZ decomposition ordered to the left half plane (gges, tgsen) and P = U₁₀U₀₀⁻¹ —
+    with the LAPACK routines called directly, so P is the same bits (tested) without scipy's
+    ~1 ms of argument checks and wrappers per solve: OpTNon solves 32 per evaluation.  Only the
+    checks that our callers can trip stay: non-finite data, a singular R, no stabilising solution
+    (ValueError / LinAlgError with scipy's messages).
+    """
+    gebal, geqrf, orgqr, gges, tgsen = _lapack()
+    m, n = b.shape
+    min_sv = np.linalg.svd(r, compute_uv=False)[-1]
+    if min_sv == 0. or min_sv < np.spacing(1.) * np.linalg.norm(r, 1):
+        raise ValueError("Matrix r is numerically singular.")
+    H = np.empty((2 * m + n, 2 * m + n))
+    H[:m, :m] = a
+    H[:m, m:2 * m] = 0.
+    H[:m, 2 * m:] = b
+    H[m:2 * m, :m] = -q
+    H[m:2 * m, m:2 * m] = -a.T
+    H[m:2 * m, 2 * m:] = -s
+    H[2 * m:, :m] = s.T
+    H[2 * m:, m:2 * m] = b.T
+    H[2 * m:, 2 * m:] = r
+    if not np.isfinite(H).all():
+        raise ValueError("array must not contain infs or NaNs")
+    J = np.zeros_like(H)
+    J[:2 * m, :2 * m] = np.eye(2 * m)
+
+    M = np.abs(H) + np.abs(J)
+    np.fill_diagonal(M, 0.)
+    _, lo, hi, ps, _ = gebal(M, scale=1, permute=0)
+    sca = np.ones_like(ps, dtype=float)
+    sca[lo:hi + 1] = ps[lo:hi + 1]
+    balanced = not np.all(np.abs(sca - 1.0) <= 1e-8 + 1e-5)  # np.allclose(sca, 1) without its ~50 µs
+    if balanced:
+        sca = np.log2(sca)
+        half = np.round((sca[m:2 * m] - sca[:m]) / 2)
+        sca = 2 ** np.r_[half, -half, sca[2 * m:]]
+        elwisescale = sca[:, None] * np.reciprocal(sca)
+        H *= elwisescale
+        J *= elwisescale
+
+    cols = H[:, -n:]
+    qr, tau = geqrf(cols, lwork=_optimal_lwork(geqrf(cols, lwork=-1)))[:2]
+    qqr = np.empty((2 * m + n, 2 * m + n))
+    qqr[:, :n] = qr
+    Q = orgqr(qqr, tau, lwork=_optimal_lwork(orgqr(qqr, tau, lwork=-1)), overwrite_a=1)[0]
+    H = Q[:, n:].T.dot(H[:, :2 * m])
+    J = Q[:2 * m, n:].T.dot(J[:2 * m, :2 * m])
+
+    lwork = _optimal_lwork(gges(_no_sort, H, J, lwork=-1))
+    AA, BB, _, alphar, alphai, beta, Qz, Z, _, info = gges(_no_sort, H, J, lwork=lwork, overwrite_a=True,
+                                                           overwrite_b=True, sort_t=0)
+    if info == 2 * m + 1:
+        raise linalg.LinAlgError("Something other than QZ iteration failed")
+    reordered = tgsen(_lhp(alphar, alphai, beta), AA, BB, Qz, Z, ijob=0, lwork=4 * AA.shape[0] + 16, liwork=1)
+    if reordered[-1] == 1:
+        raise ValueError("Reordering of (A, B) failed: the problem is very ill-conditioned")
+    u = reordered[6]
+    u00, u10 = u[:m, :m], u[m:, :m]
+
+    up, ul, uu = linalg.lu(u00, check_finite=False)
+    if 1 / np.linalg.cond(uu) < np.spacing(1.):
+        raise linalg.LinAlgError("Failed to find a finite solution.")
+    x = linalg.solve_triangular(ul.T, linalg.solve_triangular(uu.T, u10.T, lower=True, check_finite=False),
+                                unit_diagonal=True, check_finite=False).T.dot(up.T)
+    if balanced:
+        x *= sca[:m, None] * sca[:m]
+    u_sym = u00.T.dot(u10)
+    n_u_sym = np.linalg.norm(u_sym, 1)
+    u_sym = u_sym - u_sym.T
+    if np.linalg.norm(u_sym, 1) > np.max([np.spacing(1000.), 0.1 * n_u_sym]):
+        raise linalg.LinAlgError("The associated Hamiltonian pencil has eigenvalues too close to the "
+                                 "imaginary axis")
+    return (x + x.T) / 2
+
+
+def _no_sort(*_: object) -> None:
+    return None
+
+
 def solve_washout(problem: WashoutProblem) -> WashoutSolution:
     """F = R2⁻¹(BᵀP + R12ᵀ) with P the stabilising solution of eq. 4.33."""
     A, B = problem.A, problem.B
     R1, R12, R2 = problem.R1, problem.R12, problem.R2
     try:
-        P = linalg.solve_continuous_are(A, B, R1, R2, s=R12)
+        P = solve_care(A, B, R1, R2, R12)
     except (linalg.LinAlgError, ValueError) as exc:
         raise WashoutDesignError(f"optimal washout ({problem.layout}): the Riccati equation 4.33 has no "
                                  f"stabilising solution for these weights/models ({exc})") from None
@@ -265,7 +371,7 @@ def solve_shifted_riccati(problem: WashoutProblem, eta: float, shifted: slice | 
     shift[n - problem.n_noise:] = 0.0
     A = problem.A + eta * np.diag(shift)
     try:
-        P = linalg.solve_continuous_are(A, problem.B, problem.R1, problem.R2, s=problem.R12)
+        P = solve_care(A, problem.B, problem.R1, problem.R2, problem.R12)
     except (linalg.LinAlgError, ValueError) as exc:
         raise WashoutDesignError(f"shifted Riccati eq. 4.65 (eta = {eta:.4g}): no stabilising solution "
                                  f"({exc})") from None

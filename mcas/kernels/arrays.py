@@ -164,13 +164,11 @@ def unwrap(p):
     correction = 0.0
     for k in range(1, n):
         dd = p[k] - p[k - 1]
-        ddmod = np.mod(dd + math.pi, two_pi) - math.pi
-        if ddmod == -math.pi and dd > 0.0:
-            ddmod = math.pi
-        ph = ddmod - dd
-        if abs(dd) < math.pi:
-            ph = 0.0
-        correction += ph
+        if abs(dd) >= math.pi:  # numpy's correction, zero below the discontinuity π
+            ddmod = np.mod(dd + math.pi, two_pi) - math.pi
+            if ddmod == -math.pi and dd > 0.0:
+                ddmod = math.pi
+            correction += ddmod - dd
         out[k] = p[k] + correction
     return out
 
