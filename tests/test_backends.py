@@ -186,3 +186,20 @@ def test_blas_threads_are_limited_inside_a_chunk_and_restored_after():
         with _blas_limits(1):
             assert {p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"} == {1}
         assert [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"] == before
+
+
+def test_a_dead_pool_worker_fails_its_chunk_and_the_next_map_starts_a_fresh_pool(problem):
+    params = [{"hp_omega_n": w, "hp_zeta": 0.7, "hp_omega_b": 0.1, "lp_omega_n": 2.0}
+              for w in (0.5, 1.0, 2.0)]
+    seq = [e.cost for e in SequentialBackend().map(problem, params)]
+    with ProcessPoolBackend(2) as pb:
+        assert [e.cost for e in pb.map(problem, params)] == seq
+        victim = pb._pool[0].process
+        victim.kill()
+        victim.join()
+        evs = pb.map(problem, params)
+        assert any(e.status == "failed" for e in evs)
+        assert all("worker error" in e.error and "BrokenProcessPool" in e.error
+                   for e in evs if e.status == "failed")
+        assert pb._pool is None  # closed: the next map starts fresh workers
+        assert [e.cost for e in pb.map(problem, params)] == seq

@@ -23,8 +23,8 @@ import signal
 import threading
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 from tuner.cost import Evaluation, TuningProblem, evaluate, failed_evaluation, interrupt_behind
@@ -205,12 +205,58 @@ class ChunkedBackend(Backend):
         a chunk whose call fails becomes failed evaluations of its ``param_chunks`` entry."""
 
 
+def _worker_main(conn: Any) -> None:
+    """A pool worker: evaluate the chunks that come down ``conn`` until it is closed or sent None.
+
+    A task is ``(evaluate, problems, chunk, blas_threads)``; ``problems`` is None when they are the
+    ones of the worker's last task (sent once, not with every chunk).  The reply is
+    ``(True, evaluations)`` or ``(False, exception)`` for a task that raised outside ``evaluate``.
+    """
+    _ignore_interrupts()
+    problems = None
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        evaluate, sent, chunk, blas_threads = task
+        if sent is not None:
+            problems = sent
+        try:
+            reply = (True, evaluate(problems, chunk, blas_threads))
+        except BaseException as exc:  # noqa: BLE001 - reported to the parent, which fails the chunk
+            reply = (False, exc)
+        try:
+            conn.send(reply)
+        except Exception as exc:  # noqa: BLE001 - e.g. an unpicklable result
+            conn.send((False, RuntimeError(f"result not sent: {type(exc).__name__}: {exc}")))
+
+
+class WorkerDied(RuntimeError):
+    """A pool worker process ended while it held a chunk."""
+
+
+@dataclass
+class _Worker:
+    process: Any
+    conn: Any
+    token: int | None = None
+
+
 class ProcessPoolBackend(ChunkedBackend):
-    """A local ``concurrent.futures.ProcessPoolExecutor`` of ``workers`` processes.
+    """A local pool of ``workers`` processes, each fed over its own pipe.
 
     ``start_method`` defaults to "spawn" (safe with threads and Ray in the parent; workers
     import the package once and keep their per-problem cache for the pool's lifetime).
-    The pool starts lazily on the first ``map``.
+    The pool starts lazily on the first ``map``.  A batch's chunks go straight down the
+    workers' pipes and the parent waits on the pipes themselves: no executor threads, so a
+    batch of 2-3 ms evaluations is not paced by hand-offs between the parent's threads (with
+    ``concurrent.futures.ProcessPoolExecutor`` that was ~8 ms per batch on a loaded 2-core box).
+    The problem goes to each worker once, not with every chunk.  A worker that dies fails its
+    chunk (the pool is restarted for the next ``map``); an interrupt while waiting stops the
+    pool's workers, so no stale result is read later.
     """
 
     name = "process"
@@ -220,9 +266,11 @@ class ProcessPoolBackend(ChunkedBackend):
                  blas_threads: int | None = DEFAULT_BLAS_THREADS) -> None:
         super().__init__(workers, chunks_per_worker, blas_threads)
         self.start_method = start_method
-        self._pool: ProcessPoolExecutor | None = None
+        self._pool: list[_Worker] | None = None
+        self._problems: Any = None
+        self._token = 0
 
-    def _executor(self) -> ProcessPoolExecutor:
+    def _workers(self) -> list[_Worker]:
         if self._pool is None:
             import multiprocessing
 
@@ -230,35 +278,90 @@ class ProcessPoolBackend(ChunkedBackend):
                 ctx = multiprocessing.get_context(self.start_method)
             except ValueError as exc:
                 raise BackendError(f"start_method: {exc}") from None
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
-                                             initializer=_ignore_interrupts)
+            pool = []
+            with _spawn_ignoring_interrupts():  # see there: a Ctrl-C during the workers' start-up
+                for _ in range(self.workers):
+                    parent, child = ctx.Pipe(duplex=True)
+                    proc = ctx.Process(target=_worker_main, args=(child,), daemon=True)
+                    proc.start()
+                    child.close()
+                    pool.append(_Worker(proc, parent))
+            self._pool = pool
         return self._pool
+
+    def _send(self, worker: _Worker, evaluate: Any, problems: Any, chunk: list[Any]) -> bool:
+        """Hand ``chunk`` to ``worker``; False if the worker is gone (its pipe is closed)."""
+        if problems is not self._problems and problems != self._problems:
+            self._problems, self._token = problems, self._token + 1
+        sent = None if worker.token == self._token else problems
+        try:
+            worker.conn.send((evaluate, sent, chunk, self.blas_threads))
+        except (OSError, ValueError):
+            return False
+        worker.token = self._token
+        return True
 
     def _evaluate(self, evaluate: Any, problems: Any, chunks: list[list[Any]],
                   param_chunks: list[list[dict[str, Any]]]) -> list[Evaluation]:
-        pool = self._executor()
-        with _spawn_ignoring_interrupts():  # submit() spawns the workers it needs ("spawn" start method)
-            futures = [pool.submit(evaluate, problems, c, self.blas_threads) for c in chunks]
-        return self._collect(param_chunks, futures)
+        from multiprocessing.connection import wait
 
-    def _collect(self, param_chunks: list, futures: list) -> list[Evaluation]:
-        """The chunks' evaluations in order; a crashed worker fails its chunk, not the study."""
-        out: list[Evaluation] = []
+        results: list[list[Evaluation] | None] = [None] * len(chunks)
+        pending = list(range(len(chunks)))
+        busy: dict[Any, tuple[_Worker, int]] = {}
         broken = False
-        for chunk, fut in zip(param_chunks, futures, strict=True):
-            try:
-                out.extend(fut.result())
-            except Exception as exc:  # noqa: BLE001 - a crashed worker fails its chunk, not the study
-                out.extend(_failed_chunk(chunk, exc))
-                broken = broken or type(exc).__name__ == "BrokenProcessPool"
-        if broken:  # a dead pool cannot take more work: start a fresh one next time
+
+        def died(i: int) -> None:
+            nonlocal broken
+            broken = True
+            results[i] = _failed_chunk(param_chunks[i], WorkerDied(
+                "BrokenProcessPool: a worker process died while evaluating its chunk"))
+
+        def hand_out(worker: _Worker) -> None:
+            if pending and not broken:
+                i = pending.pop(0)
+                if self._send(worker, evaluate, problems, chunks[i]):
+                    busy[worker.conn] = (worker, i)
+                else:
+                    died(i)
+
+        try:
+            for worker in self._workers():
+                hand_out(worker)
+            while busy:
+                for conn in wait(list(busy)):
+                    worker, i = busy.pop(conn)
+                    try:
+                        ok, value = conn.recv()
+                    except (EOFError, OSError):
+                        died(i)
+                        continue
+                    results[i] = value if ok else _failed_chunk(param_chunks[i], value)
+                    hand_out(worker)
+            for i in pending:  # only after a worker died: the rest fails like its chunk
+                died(i)
+        except BaseException:
+            self.close()  # results in flight must not be read by a later map
+            raise
+        if broken:  # a dead worker cannot take more work: start a fresh pool next time
             self.close()
-        return out
+        return [ev for chunk in results for ev in (chunk or [])]
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+        pool, self._pool = self._pool, None
+        self._problems = None
+        if not pool:
+            return
+        for worker in pool:
+            try:
+                worker.conn.send(None)
+            except (OSError, ValueError):
+                pass
+        for worker in pool:
+            worker.process.join(timeout=5.0)
+            if worker.process.is_alive():
+                worker.process.terminate()
+                worker.process.join(timeout=5.0)
+            worker.conn.close()
 
 
 def _init_keeping_sigterm(ray: Any, **kwargs: Any) -> None:
