@@ -24,14 +24,16 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control
 import numpy as np
 import yaml
 
 from mcas.blocks.filters import DiscreteFilter
 from mcas.motion import SimulatedMotion
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 CHANNELS: Mapping[str, tuple[str, str, str]] = {
     "f_y": ("otolith", "f_Vy", "f_y"),
@@ -68,6 +70,8 @@ class OrganModel:
 
     def transfer_function(self, normalise: bool = True) -> control.TransferFunction:
         k = 1.0 / self.gain if normalise else 1.0
+        import control
+
         return control.tf(k * np.asarray(self.num, float), np.asarray(self.den, float))
 
 

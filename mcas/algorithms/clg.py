@@ -29,8 +29,8 @@ from __future__ import annotations
 import math
 from collections.abc import Generator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from mcas.algorithms.base import MCASpec, StepOutput, param
@@ -45,6 +45,9 @@ from mcas.blocks.filters import (
 from mcas.kernels import clg as kernel
 from mcas.motion import CylindricalMotion, MCAOutput, Target
 from mcas.plant.profile import PlantProfile
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 OMEGA_TH = float(np.deg2rad(6.0))
 

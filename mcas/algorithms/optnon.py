@@ -26,8 +26,8 @@ first-order otolith the −r_Sz φ̈ term of eq. 4.39 would make the model impro
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from mcas.algorithms.base import MCASpec, StepOutput, param
@@ -42,6 +42,9 @@ from mcas.blocks.riccati import (
 from mcas.blocks.vestibular import vestibular_model
 from mcas.kernels import optnon as kernel
 from mcas.motion import MCAOutput, Target
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 INPUTS = ("phi_dot", "a_y")
 OUTPUTS = ("omega", "f")
@@ -86,6 +89,8 @@ def optokinetic(sys: control.StateSpace, tau_OK: float) -> control.StateSpace:
     Aa = np.block([[A, np.zeros((n, p))], [-k * C, -k * np.eye(p)]])
     Ba = np.vstack((B, -k * D))
     Ca = np.hstack((C, np.eye(p)))
+    import control
+
     return control.ss(Aa, Ba, Ca, D, inputs=list(sys.input_labels), outputs=list(sys.output_labels))
 
 

@@ -12,10 +12,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 from scipy import signal
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 DISCRETISATION = "bilinear"
 """Default discretisation of continuous filters (Tustin), documented assumption."""
@@ -47,16 +50,22 @@ def lowpass_2nd_polys(omega_n: float, zeta: float) -> Polys:
 
 def highpass_2nd(omega_n: float, zeta: float) -> control.TransferFunction:
     """HPω(s) (eq. 4.2, 4.12) as a python-control transfer function."""
+    import control
+
     return control.tf(*highpass_2nd_polys(omega_n, zeta))
 
 
 def highpass_3rd(omega_n: float, zeta: float, omega_b: float) -> control.TransferFunction:
     """HPa(s) (eq. 4.1, 4.6) as a python-control transfer function."""
+    import control
+
     return control.tf(*highpass_3rd_polys(omega_n, zeta, omega_b))
 
 
 def lowpass_2nd(omega_n: float, zeta: float) -> control.TransferFunction:
     """LP(s) (eq. 4.3) as a python-control transfer function."""
+    import control
+
     return control.tf(*lowpass_2nd_polys(omega_n, zeta))
 
 
@@ -107,6 +116,8 @@ def _tustin_basis(D: int, Ts: float) -> tuple[tuple[float, ...], ...]:
 
 def complementary(tf: control.TransferFunction) -> control.TransferFunction:
     """1 − H(s), e.g. CLG's LPa = 1 − HPa (eq. 4.10)."""
+    import control
+
     return control.minreal(1 - tf, verbose=False)
 
 

@@ -32,11 +32,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 from scipy import linalg
 from scipy.linalg.lapack import get_lapack_funcs
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 ZERO_STAR = 1e-5
 """0* of Sivan et al. (1982): the diagonal of the simulator-state integrators A_c (eq. 4.29)."""
@@ -341,6 +344,8 @@ def solve_washout(problem: WashoutProblem) -> WashoutSolution:
                                  f"(max Re pole {np.linalg.eigvals(Acl).real.max():.3g})")
     Bcl = Apn - Bp @ Fn
     names = list(problem.input_names)
+    import control
+
     W = control.ss(Acl, Bcl, -Fp, -Fn, inputs=[f"{nm}_V" for nm in names],
                    outputs=[f"{nm}_S" for nm in names])
     xc = problem.xc_slice

@@ -15,12 +15,15 @@ systems: ``benchmarks/state_space_run.py``.)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 from scipy import signal
 
 from mcas.kernels import compiled
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 DISCRETISATION = "bilinear"
 """Default discretisation of continuous state-space systems (Tustin), documented assumption."""

@@ -31,11 +31,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from mcas.motion import G
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 ROTATION_INPUTS = ("phi", "phi_dot")
 """Rotational input of the vestibular system: the roll angle φ (OpS, OpRN) or its rate φ̇ (OpT...)."""
@@ -121,6 +124,8 @@ class OtolithModel:
 
     def transfer_function(self) -> control.TransferFunction:
         """f̂_y / f_y as a python-control transfer function."""
+        import control
+
         return control.tf(self.numerator, self.denominator, inputs="f", outputs="f_hat")
 
 
@@ -184,6 +189,8 @@ class CanalModel:
 
     def transfer_function(self) -> control.TransferFunction:
         """ω̂_x / ω_x as a python-control transfer function (zero DC gain: the canal washes out)."""
+        import control
+
         return control.tf(self.numerator, self.denominator, inputs="omega", outputs="omega_hat")
 
 
@@ -277,6 +284,8 @@ class VestibularModel:
             C[rf, iI] = Do[0, 2]
             B[iI, jr] = 1.0
             states.append("int_phi_dot")
+        import control
+
         return control.ss(A, B, C, D, inputs=list(inputs), outputs=[f"{o}_hat" for o in outputs],
                           states=[s.replace("f", "oto").replace("omega", "scc") for s in states])
 
