@@ -221,9 +221,8 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
         u[:] = ctrl.solve_qp(theta)[:2]  # a bound is near: the QP (DAQP)
         kernel.advance(theta, u, loop[0], loop[1], 8, j, xs, us, x)
         j += 1
-    idx = np.arange(n)
-    j, m = idx // d.ratio, idx % d.ratio
-    xf = np.einsum("nij,nj->ni", d.Phi[m], xs[j]) + np.einsum("nij,nj->ni", d.Gam[m], us[j])
+    xf = kernel.zoh_trajectory(np.ascontiguousarray(d.Phi), np.ascontiguousarray(d.Gam), xs, us, d.ratio, n)
+    j = np.arange(n) // d.ratio
     a, phi, phi_dot, S, v = _outputs(xf)
     oto_G = vestibular_model(VESTIBULAR).otolith.G_O
     return MCAOutput(t=target.t, a_Sy=a, phi=phi, phi_dot=phi_dot, S_y=S, v_y=v,

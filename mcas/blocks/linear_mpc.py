@@ -104,25 +104,24 @@ class Prediction:
 
     def signal(self, steps: Sequence[int], Cx: np.ndarray | None = None, Du: np.ndarray | None = None,
                Et: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ."""
-        n, m = self.B.shape
-        Ms, Ls = [], []
-        for i in steps:
-            rows = next(a.shape[0] for a in (Cx, Du, Et) if a is not None)
-            M = np.zeros((rows, self.n_U))
-            L = np.zeros((rows, self.n_theta))
-            if Cx is not None:
-                M += Cx @ self.Xu[i]
-                L += Cx @ self.Xt[i]
-            if Du is not None:
-                if i >= self.N:
-                    raise ValueError(f"Prediction.signal: no input u_{i} beyond the horizon N={self.N}")
-                M += Du @ self.Uu[i]
-            if Et is not None:
-                L += Et
-            Ms.append(M)
-            Ls.append(L)
-        return np.vstack(Ms), np.vstack(Ls)
+        """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ.
+
+        All steps in one stacked product (each step's block the same matrix product as alone)."""
+        idx = list(steps)
+        rows = next(a.shape[0] for a in (Cx, Du, Et) if a is not None)
+        M = np.zeros((len(idx), rows, self.n_U))
+        L = np.zeros((len(idx), rows, self.n_theta))
+        if Cx is not None:
+            M += Cx @ self.Xu[idx]
+            L += Cx @ self.Xt[idx]
+        if Du is not None:
+            beyond = [i for i in idx if i >= self.N]
+            if beyond:
+                raise ValueError(f"Prediction.signal: no input u_{beyond[0]} beyond the horizon N={self.N}")
+            M += Du @ self.Uu[idx]
+        if Et is not None:
+            L += Et
+        return M.reshape(-1, self.n_U), L.reshape(-1, self.n_theta)
 
     def input_increments(self, prev_slice: slice) -> tuple[np.ndarray, np.ndarray]:
         """Δu_i = u_i − u_{i−1} for i = 0..Nc−1, u_{−1} the θ entries at ``prev_slice``."""

@@ -54,3 +54,22 @@ def segment(j0, J, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, A, L, lo, 
         for i in range(x_next.size):
             x[i] = x_next[i]
     return J
+
+
+@compiled
+def zoh_trajectory(Phi, Gam, xs, us, ratio, n):
+    """The exact ZOH trajectory on the track grid: x(k) = Φ[m]·x_j + Γ[m]·u_j, j = k // ratio,
+    m = k % ratio (k < n), the state and input of MPC step j held over its ``ratio`` samples."""
+    nx, nu = Phi.shape[1], Gam.shape[2]
+    out = np.empty((n, nx))
+    for k in range(n):
+        j, m = k // ratio, k % ratio
+        for i in range(nx):
+            acc = 0.0
+            for c in range(nx):
+                acc += Phi[m, i, c] * xs[j, c]
+            acc2 = 0.0
+            for c in range(nu):
+                acc2 += Gam[m, i, c] * us[j, c]
+            out[k, i] = acc + acc2
+    return out
