@@ -80,7 +80,8 @@ def design(structure: WashoutStructure, p: object) -> WashoutSolution:
 
 def discrete_filters(structure: WashoutStructure, p: object, Ts: float) -> DiscreteStateSpace:
     """W(s) discretised at the track's sample time."""
-    return DiscreteStateSpace.from_continuous(design(structure, p).W, Ts, method=structure.discretisation)
+    return DiscreteStateSpace.from_continuous(design(structure, p).W_matrices, Ts,
+                                              method=structure.discretisation)
 
 
 def _scaled_f(structure: WashoutStructure, p: object, f_y: np.ndarray | float) -> np.ndarray | float:

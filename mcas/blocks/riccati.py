@@ -31,8 +31,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cache
-from typing import TYPE_CHECKING
+from functools import cache, cached_property
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from scipy import linalg
@@ -194,18 +194,46 @@ def telban_problem(vest: control.StateSpace, A_c: np.ndarray, B_c: np.ndarray, g
                           layout="telban", input_names=tuple(vest.input_labels))
 
 
+class StateMatrices(NamedTuple):
+    """(A, B, C, D) of a continuous state-space system, without a python-control object."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class WashoutSolution:
     """u_S = −F x (eq. 4.31), P of eq. 4.33 and the washout filters.
 
     ``W``: u_V → u_S (eq. 4.34 / 4.53); ``W_xc``: u_V → x_c (e.g. φ_S of OpT), same states.
+    Both are python-control systems built on first use (an evaluation only needs the
+    matrices of W, ``W_matrices``: building the two systems was ~0.3 ms of every OpS design).
     """
 
     problem: WashoutProblem
     F: np.ndarray
     P: np.ndarray
-    W: control.StateSpace
-    W_xc: control.StateSpace
+    W_matrices: StateMatrices
+    Sel: np.ndarray
+    """Rows selecting x_c from the closed-loop states x_p."""
+
+    @cached_property
+    def W(self) -> control.StateSpace:
+        import control
+
+        names = list(self.problem.input_names)
+        return control.ss(*self.W_matrices, inputs=[f"{nm}_V" for nm in names],
+                          outputs=[f"{nm}_S" for nm in names])
+
+    @cached_property
+    def W_xc(self) -> control.StateSpace:
+        import control
+
+        A, B = self.W_matrices.A, self.W_matrices.B
+        return control.ss(A, B, self.Sel, np.zeros((self.Sel.shape[0], B.shape[1])),
+                          inputs=[f"{nm}_V" for nm in self.problem.input_names])
 
     @property
     def F_p(self) -> np.ndarray:
@@ -218,7 +246,7 @@ class WashoutSolution:
 
     @property
     def closed_loop_poles(self) -> np.ndarray:
-        return np.linalg.eigvals(np.asarray(self.W.A))
+        return np.linalg.eigvals(self.W_matrices.A)
 
 
 @cache
@@ -343,16 +371,8 @@ def solve_washout(problem: WashoutProblem) -> WashoutSolution:
         raise WashoutDesignError(f"optimal washout ({problem.layout}): closed loop not stable "
                                  f"(max Re pole {np.linalg.eigvals(Acl).real.max():.3g})")
     Bcl = Apn - Bp @ Fn
-    names = list(problem.input_names)
-    import control
-
-    W = control.ss(Acl, Bcl, -Fp, -Fn, inputs=[f"{nm}_V" for nm in names],
-                   outputs=[f"{nm}_S" for nm in names])
-    xc = problem.xc_slice
-    Sel = np.eye(Acl.shape[0])[xc]
-    W_xc = control.ss(Acl, Bcl, Sel, np.zeros((Sel.shape[0], len(names))),
-                      inputs=[f"{nm}_V" for nm in names])
-    return WashoutSolution(problem=problem, F=F, P=P, W=W, W_xc=W_xc)
+    Sel = np.eye(Acl.shape[0])[problem.xc_slice]
+    return WashoutSolution(problem=problem, F=F, P=P, W_matrices=StateMatrices(Acl, Bcl, -Fp, -Fn), Sel=Sel)
 
 
 def solve_shifted_riccati(problem: WashoutProblem, eta: float, shifted: slice | None = None

@@ -43,6 +43,7 @@ class DiscreteStateSpace:
     @classmethod
     def from_continuous(cls, sys: control.StateSpace, Ts: float,
                         method: str = DISCRETISATION) -> DiscreteStateSpace:
+        """``sys``: a python-control StateSpace or anything with its A, B, C, D (``StateMatrices``)."""
         if not (np.isfinite(Ts) and Ts > 0):
             raise ValueError(f"DiscreteStateSpace: Ts must be > 0, got {Ts!r}")
         Ad, Bd, Cd, Dd, _ = signal.cont2discrete((np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C),
