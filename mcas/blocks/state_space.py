@@ -15,12 +15,15 @@ systems: ``benchmarks/state_space_run.py``.)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 from scipy import signal
 
 from mcas.kernels import compiled
+
+if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
+    import control
 
 DISCRETISATION = "bilinear"
 """Default discretisation of continuous state-space systems (Tustin), documented assumption."""
@@ -40,6 +43,7 @@ class DiscreteStateSpace:
     @classmethod
     def from_continuous(cls, sys: control.StateSpace, Ts: float,
                         method: str = DISCRETISATION) -> DiscreteStateSpace:
+        """``sys``: a python-control StateSpace or anything with its A, B, C, D (``StateMatrices``)."""
         if not (np.isfinite(Ts) and Ts > 0):
             raise ValueError(f"DiscreteStateSpace: Ts must be > 0, got {Ts!r}")
         Ad, Bd, Cd, Dd, _ = signal.cont2discrete((np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C),
