@@ -79,15 +79,23 @@ def cue_errors(f_V, f_S):
 
 
 @compiled
-def _norm_sum(x, tmp):
-    """``np.sqrt(np.sum(x ** 2, axis=0)).sum()`` of an (M, N) array (Σ_j ‖x^j‖)."""
+def _column_square_sums(x, tmp):
+    """``np.sum(x ** 2, axis=0)`` of an (M, N) array, into ``tmp``."""
     M, N = x.shape
     for j in range(N):
         s = 0.0
         for m in range(M):
             s += x[m, j] * x[m, j]
-        tmp[j] = math.sqrt(s)
-    return pairwise_sum(tmp, 0, N)
+        tmp[j] = s
+
+
+@compiled
+def _norm_sum(x, tmp):
+    """``np.sqrt(np.sum(x ** 2, axis=0)).sum()`` of an (M, N) array (Σ_j ‖x^j‖)."""
+    _column_square_sums(x, tmp)
+    for j in range(x.shape[1]):
+        tmp[j] = math.sqrt(tmp[j])
+    return pairwise_sum(tmp, 0, x.shape[1])
 
 
 @compiled
@@ -124,13 +132,8 @@ def good_levels(force_sc, force_sh, rot_sc, rot_sh, f_V, omega_sum, Ts, scheme):
 @compiled
 def _mean_square(x, tmp):
     """``np.mean(np.sum(x ** 2, axis=0))`` of an (M, N) array."""
-    M, N = x.shape
-    for j in range(N):
-        s = 0.0
-        for m in range(M):
-            s += x[m, j] * x[m, j]
-        tmp[j] = s
-    return pairwise_sum(tmp, 0, N) / N
+    _column_square_sums(x, tmp)
+    return pairwise_sum(tmp, 0, x.shape[1]) / x.shape[1]
 
 
 @compiled

@@ -248,7 +248,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                                   "('mcatune worker --once' runs them)" if left else str(exc)) from None
             statuses.append(outcome.status)
     wall = time.perf_counter() - t0
-    table = _table_payload(store, sweep_id, store.get_study(ids[0])["track"])
+    table = _table_payload(store, sweep_id, configs[0].store_fields()["track"])
     if args.json:
         print(dump_json({"sweep_id": sweep_id, "studies": ids, "statuses": statuses, "wall_s": wall,
                          "table": table}))
