@@ -155,3 +155,19 @@ def test_solve_care_equals_scipy_bit_for_bit_and_fails_like_it():
     with pytest.raises(linalg.LinAlgError) as theirs:
         linalg.solve_continuous_are(*unstabilisable[:4], s=unstabilisable[4])
     assert str(ours.value) == str(theirs.value)
+
+
+def test_tustin_is_cont2discretes_bilinear_formula_to_rounding():
+    from scipy import signal
+
+    from mcas.blocks.state_space import tustin
+
+    for _ in range(100):
+        n, m, p = RNG.integers(1, 13), RNG.integers(1, 3), RNG.integers(1, 4)
+        A = RNG.normal(size=(n, n)) * 10 ** RNG.uniform(-2, 2)
+        B, C, D = RNG.normal(size=(n, m)), RNG.normal(size=(p, n)), RNG.normal(size=(p, m))
+        want = signal.cont2discrete((A, B, C, D), 0.0125, method="bilinear")[:4]
+        for got, ref in zip(tustin(A, B, C, D, 0.0125), want, strict=True):
+            np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
+    with pytest.raises(ValueError, match="singular"):
+        tustin(np.eye(2) * 160.0, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)), 0.0125)

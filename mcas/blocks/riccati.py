@@ -112,16 +112,16 @@ class WashoutProblem:
     layout: str
     input_names: tuple[str, ...]
 
-    @property
+    @cached_property
     def R1(self) -> np.ndarray:
         R1 = self.C.T @ self.G @ self.C
         return 0.5 * (R1 + R1.T)
 
-    @property
+    @cached_property
     def R12(self) -> np.ndarray:
         return self.C.T @ self.G @ self.D
 
-    @property
+    @cached_property
     def R2(self) -> np.ndarray:
         R2 = self.R + self.D.T @ self.G @ self.D
         return 0.5 * (R2 + R2.T)
@@ -151,16 +151,16 @@ def sivan_problem(vest: control.StateSpace, A_c: np.ndarray, B_c: np.ndarray, ga
     """
     At, Bt, Ct, Dt, An, Bn = _vestibular_and_noise(vest, gammas)
     (nv, m), p, nc, nn = Bt.shape, Ct.shape[0], A_c.shape[0], An.shape[0]
-    Abar = linalg.block_diag(At, A_c)
-    Bbar = np.vstack((Bt, B_c))
     n = nv + (nv + nc) + nn
     A = np.zeros((n, n))
     A[:nv, :nv] = At
     A[:nv, -nn:] = Bt                     # vehicle vestibular driven by u_V = x_n
-    A[nv:nv + nv + nc, nv:nv + nv + nc] = Abar
+    A[nv:2 * nv, nv:2 * nv] = At          # Ā = diag(Ã, A_c)
+    A[2 * nv:2 * nv + nc, 2 * nv:2 * nv + nc] = A_c
     A[-nn:, -nn:] = An
     B = np.zeros((n, m))
-    B[nv:nv + nv + nc] = Bbar
+    B[nv:2 * nv] = Bt                     # B̄ = [B̃; B_c]
+    B[2 * nv:2 * nv + nc] = B_c
     H = np.zeros((n, nn))
     H[-nn:] = Bn
     C = np.zeros((p + nc, n))
@@ -180,10 +180,17 @@ def telban_problem(vest: control.StateSpace, A_c: np.ndarray, B_c: np.ndarray, g
     """Eq. 4.51: x = [x_e = x_S − x_V, x_c, x_n]; e = C̃x_e + D̃(u_S − u_V)."""
     At, Bt, Ct, Dt, An, Bn = _vestibular_and_noise(vest, gammas)
     (ne, m), p, nc, nn = Bt.shape, Ct.shape[0], A_c.shape[0], An.shape[0]
-    A = linalg.block_diag(At, A_c, An)
+    n = ne + nc + nn
+    A = np.zeros((n, n))
+    A[:ne, :ne] = At
+    A[ne:ne + nc, ne:ne + nc] = A_c
+    A[-nn:, -nn:] = An
     A[:ne, -nn:] = -Bt
-    B = np.vstack((Bt, B_c, np.zeros((nn, m))))
-    H = np.vstack((np.zeros((ne + nc, nn)), Bn))
+    B = np.zeros((n, m))
+    B[:ne] = Bt
+    B[ne:ne + nc] = B_c
+    H = np.zeros((n, nn))
+    H[-nn:] = Bn
     C = np.zeros((p + nc, ne + nc + nn))
     C[:p, :ne] = Ct
     C[:p, -nn:] = -Dt
@@ -251,22 +258,25 @@ class WashoutSolution:
 
 @cache
 def _lapack() -> tuple:
-    """The double-precision LAPACK routines of ``solve_continuous_are``: gebal, geqrf, orgqr, gges, tgsen."""
-    return get_lapack_funcs(("gebal", "geqrf", "orgqr", "gges", "tgsen"), (np.empty((2, 2)),))
+    """The double-precision LAPACK routines of ``solve_continuous_are`` and of the final solve."""
+    return get_lapack_funcs(("gesdd", "gebal", "geqrf", "orgqr", "gges", "tgsen", "getrf", "gecon", "getrs"),
+                            (np.empty((2, 2)),))
 
 
-def _optimal_lwork(result: tuple) -> int:
-    """The workspace size a LAPACK query (``lwork=-1``) returned, as scipy reads it."""
-    return int(result[-2][0].real.astype(np.int_))
+@cache
+def _workspace(n: int, m: int) -> tuple[int, int, int]:
+    """Optimal ``lwork`` of geqrf, orgqr and gges for n states and m inputs (queried once per shape)."""
+    _, _, geqrf, orgqr, gges, *_ = _lapack()
+    size = 2 * n + m
+    qr = geqrf(np.zeros((size, m)), lwork=-1)
+    ort = orgqr(np.zeros((size, size)), np.zeros(m), lwork=-1)
+    qz = gges(_no_sort, np.zeros((2 * n, 2 * n)), np.zeros((2 * n, 2 * n)), jobvsl=0, lwork=-1)
+    return tuple(int(res[-2][0].real) for res in (qr, ort, qz))
 
 
-def _lhp(alphar: np.ndarray, alphai: np.ndarray, beta: np.ndarray) -> np.ndarray:
-    """Eigenvalues α/β of the pencil in the open left half plane (scipy's ``ordqz(sort="lhp")``)."""
-    alpha = alphar + alphai * 1.j
-    out = np.zeros(alpha.shape, dtype=bool)
-    nonzero = beta != 0
-    out[nonzero] = np.real(alpha[nonzero] / beta[nonzero]) < 0.0
-    return out
+def _norm1(M: np.ndarray) -> float:
+    """‖M‖₁, the largest column sum (``np.linalg.norm(M, 1)``)."""
+    return float(np.abs(M).sum(axis=0).max())
 
 
 def solve_care(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -275,17 +285,22 @@ def solve_care(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, s: np
     ``scipy.linalg.solve_continuous_are(a, b, q, r, s=s)`` step for step — the extended Hamiltonian
     pencil of Arnold & Laub with Benner's symplectic balancing, its deflation by a QR of the last n
     columns, the QZ decomposition ordered to the left half plane (gges, tgsen) and P = U₁₀U₀₀⁻¹ —
-    with the LAPACK routines called directly, so P is the same bits (tested) without scipy's
-    ~1 ms of argument checks and wrappers per solve: OpTNon solves 32 per evaluation.  Only the
-    checks that our callers can trip stay: non-finite data, a singular R, no stabilising solution
-    (ValueError / LinAlgError with scipy's messages).
+    with the LAPACK routines called directly, so P is the same bits (tested) in a third of scipy's
+    time: OpTNon solves 32 per evaluation.  Besides scipy's argument checks, what is dropped is work
+    P does not use: the left Schur vectors (gges ``jobvsl=0``, tgsen ``wantq=0``; the right ones, U,
+    are the same bits) and the workspace queries (once per shape).  Only the checks that our callers
+    can trip stay: non-finite data, a singular R, no stabilising solution (ValueError / LinAlgError
+    with scipy's messages; U₀₀'s conditioning is LAPACK's 1-norm estimate, gecon, where scipy takes
+    the 2-norm condition number of its U factor).
     """
-    gebal, geqrf, orgqr, gges, tgsen = _lapack()
+    gesdd, gebal, geqrf, orgqr, gges, tgsen, getrf, gecon, getrs = _lapack()
     m, n = b.shape
-    min_sv = np.linalg.svd(r, compute_uv=False)[-1]
-    if min_sv == 0. or min_sv < np.spacing(1.) * np.linalg.norm(r, 1):
+    qr_lwork, orgqr_lwork, gges_lwork = _workspace(m, n)
+    min_sv = gesdd(r, compute_uv=0)[1][-1]
+    if min_sv == 0. or min_sv < np.spacing(1.) * _norm1(r):
         raise ValueError("Matrix r is numerically singular.")
-    H = np.empty((2 * m + n, 2 * m + n))
+    N = 2 * m + n
+    H = np.empty((N, N))
     H[:m, :m] = a
     H[:m, m:2 * m] = 0.
     H[:m, 2 * m:] = b
@@ -297,53 +312,49 @@ def solve_care(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray, s: np
     H[2 * m:, 2 * m:] = r
     if not np.isfinite(H).all():
         raise ValueError("array must not contain infs or NaNs")
-    J = np.zeros_like(H)
-    J[:2 * m, :2 * m] = np.eye(2 * m)
 
-    M = np.abs(H) + np.abs(J)
+    M = np.abs(H)                           # |H| + |J| off the diagonal, J = diag(I_2n, 0)
     np.fill_diagonal(M, 0.)
-    _, lo, hi, ps, _ = gebal(M, scale=1, permute=0)
-    sca = np.ones_like(ps, dtype=float)
+    _, lo, hi, ps, _ = gebal(M, scale=1, permute=0, overwrite_a=1)
+    sca = np.ones(N)
     sca[lo:hi + 1] = ps[lo:hi + 1]
     balanced = not np.all(np.abs(sca - 1.0) <= 1e-8 + 1e-5)  # np.allclose(sca, 1) without its ~50 µs
-    if balanced:
+    if balanced:                            # powers of two: J stays diag(I, 0) exactly
         sca = np.log2(sca)
         half = np.round((sca[m:2 * m] - sca[:m]) / 2)
-        sca = 2 ** np.r_[half, -half, sca[2 * m:]]
-        elwisescale = sca[:, None] * np.reciprocal(sca)
-        H *= elwisescale
-        J *= elwisescale
+        sca = np.exp2(np.concatenate((half, -half, sca[2 * m:])))
+        H *= sca[:, None] * np.reciprocal(sca)
 
-    cols = H[:, -n:]
-    qr, tau = geqrf(cols, lwork=_optimal_lwork(geqrf(cols, lwork=-1)))[:2]
-    qqr = np.empty((2 * m + n, 2 * m + n))
+    qr, tau = geqrf(H[:, -n:], lwork=qr_lwork)[:2]
+    qqr = np.empty((N, N))
     qqr[:, :n] = qr
-    Q = orgqr(qqr, tau, lwork=_optimal_lwork(orgqr(qqr, tau, lwork=-1)), overwrite_a=1)[0]
-    H = Q[:, n:].T.dot(H[:, :2 * m])
-    J = Q[:2 * m, n:].T.dot(J[:2 * m, :2 * m])
+    Q = orgqr(qqr, tau, lwork=orgqr_lwork, overwrite_a=1)[0]
+    HH = Q[:, n:].T.dot(H[:, :2 * m])
+    JJ = Q[:2 * m, n:].T.dot(np.eye(2 * m))
 
-    lwork = _optimal_lwork(gges(_no_sort, H, J, lwork=-1))
-    AA, BB, _, alphar, alphai, beta, Qz, Z, _, info = gges(_no_sort, H, J, lwork=lwork, overwrite_a=True,
-                                                           overwrite_b=True, sort_t=0)
+    AA, BB, _, alphar, _, beta, _, Z, _, info = gges(_no_sort, HH, JJ, jobvsl=0, lwork=gges_lwork,
+                                                     overwrite_a=1, overwrite_b=1, sort_t=0)
     if info == 2 * m + 1:
         raise linalg.LinAlgError("Something other than QZ iteration failed")
-    reordered = tgsen(_lhp(alphar, alphai, beta), AA, BB, Qz, Z, ijob=0, lwork=4 * AA.shape[0] + 16, liwork=1)
+    lhp = np.zeros(2 * m, dtype=np.int32)   # Re(α/β) < 0 (scipy's ordqz(sort="lhp"))
+    finite = beta != 0
+    lhp[finite] = alphar[finite] / beta[finite] < 0.0
+    reordered = tgsen(lhp, AA, BB, Z, Z, ijob=0, wantq=0, lwork=8 * m + 16, liwork=1,
+                      overwrite_a=1, overwrite_b=1, overwrite_z=1)
     if reordered[-1] == 1:
         raise ValueError("Reordering of (A, B) failed: the problem is very ill-conditioned")
     u = reordered[6]
     u00, u10 = u[:m, :m], u[m:, :m]
 
-    up, ul, uu = linalg.lu(u00, check_finite=False)
-    if 1 / np.linalg.cond(uu) < np.spacing(1.):
+    lu, piv, _ = getrf(u00)
+    if gecon(lu, _norm1(u00))[0] < np.spacing(1.):
         raise linalg.LinAlgError("Failed to find a finite solution.")
-    x = linalg.solve_triangular(ul.T, linalg.solve_triangular(uu.T, u10.T, lower=True, check_finite=False),
-                                unit_diagonal=True, check_finite=False).T.dot(up.T)
+    x = getrs(lu, piv, u10.T, trans=1)[0].T   # U₁₀U₀₀⁻¹
     if balanced:
         x *= sca[:m, None] * sca[:m]
     u_sym = u00.T.dot(u10)
-    n_u_sym = np.linalg.norm(u_sym, 1)
-    u_sym = u_sym - u_sym.T
-    if np.linalg.norm(u_sym, 1) > np.max([np.spacing(1000.), 0.1 * n_u_sym]):
+    n_u_sym = _norm1(u_sym)
+    if _norm1(u_sym - u_sym.T) > max(np.spacing(1000.), 0.1 * n_u_sym):
         raise linalg.LinAlgError("The associated Hamiltonian pencil has eigenvalues too close to the "
                                  "imaginary axis")
     return (x + x.T) / 2

@@ -1,8 +1,9 @@
 """Discrete state-space systems run fast over whole tracks and sample by sample.
 
-``DiscreteStateSpace.from_continuous`` discretises a python-control ``StateSpace`` with
-``scipy.signal.cont2discrete`` (default: bilinear/Tustin, as ``mcas.blocks.filters``: the stable
-left half plane maps into the unit disc and the DC gain is kept exactly; overridable).
+``DiscreteStateSpace.from_continuous`` discretises a python-control ``StateSpace`` (default:
+bilinear/Tustin, as ``mcas.blocks.filters``: the stable left half plane maps into the unit disc and
+the DC gain is kept exactly; ``tustin`` is ``scipy.signal.cont2discrete``'s formula on one LU
+factorisation; other methods go to ``cont2discrete``).
 
 ``run`` evaluates the recursion x_{k+1} = A x_k + B u_k, y_k = C x_k + D u_k from x_0 = 0 as a
 compiled loop (numba, ``_simulate``) in the real state coordinates; ``stepper`` runs the same
@@ -19,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import signal
+from scipy.linalg.lapack import dgetrf, dgetrs
 
 from mcas.kernels import compiled
 
@@ -27,6 +29,25 @@ if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process
 
 DISCRETISATION = "bilinear"
 """Default discretisation of continuous state-space systems (Tustin), documented assumption."""
+
+
+def tustin(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, Ts: float
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Bilinear (Tustin) discretisation, ``cont2discrete(method="bilinear")``'s formula.
+
+    With M = I − (Ts/2)A: A_d = M⁻¹(I + (Ts/2)A), B_d = M⁻¹Ts·B, C_d = C M⁻¹, D_d = D + ½ C B_d;
+    one LU factorisation of M serves all three solves (scipy factorises M and Mᵀ separately; the
+    two agree to rounding, tested).  ValueError for a singular M.
+    """
+    n = A.shape[0]
+    M = np.eye(n) - 0.5 * Ts * A
+    lu, piv, info = dgetrf(M)
+    if info != 0:
+        raise ValueError(f"tustin: I - (Ts/2)A is singular (an eigenvalue of A at 2/Ts = {2 / Ts:g})")
+    Ad = dgetrs(lu, piv, np.eye(n) + 0.5 * Ts * A)[0]
+    Bd = dgetrs(lu, piv, Ts * B)[0]
+    Cd = dgetrs(lu, piv, C.T, trans=1)[0].T
+    return Ad, Bd, Cd, D + 0.5 * np.dot(C, Bd)
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,8 +67,11 @@ class DiscreteStateSpace:
         """``sys``: a python-control StateSpace or anything with its A, B, C, D (``StateMatrices``)."""
         if not (np.isfinite(Ts) and Ts > 0):
             raise ValueError(f"DiscreteStateSpace: Ts must be > 0, got {Ts!r}")
-        Ad, Bd, Cd, Dd, _ = signal.cont2discrete((np.asarray(sys.A), np.asarray(sys.B), np.asarray(sys.C),
-                                                  np.asarray(sys.D)), Ts, method=method)
+        mats = tuple(np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+        if method in ("bilinear", "tustin"):
+            Ad, Bd, Cd, Dd = tustin(*mats, Ts)
+        else:
+            Ad, Bd, Cd, Dd, _ = signal.cont2discrete(mats, Ts, method=method)
         return cls(A=Ad, B=Bd, C=Cd, D=Dd, Ts=float(Ts), method=method)
 
     @property
