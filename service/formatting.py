@@ -50,10 +50,14 @@ def mf_grid(t: dict[str, Any]) -> str:
             cells.append(mf)
         rows.append((mca, *cells))
     if not rows:
-        return ("no finished studies with a fixed scale factor (a preset that tunes k, such as ZyRo AT1, "
-                "fills no cell): 'mcatune tune --mca zyro --scale 0.4 --budget 300' or 'mcatune sweep' "
-                "fills one")
-    head = (f"Best MF per MCA x outer scale factor k on {t.get('track', 's-curve')}, @ k_S1 = k_S/k"
+        others = [tr for tr in t.get("tracks", []) if tr != t.get("track")]
+        return (f"no finished studies with a fixed scale factor on {t.get('track', 's-curve')} (a preset "
+                "that tunes k, such as ZyRo AT1, fills no cell): 'mcatune tune --mca zyro --scale 0.4 "
+                "--budget 300' or 'mcatune sweep' fills one"
+                + "".join(f"\n  fixed-k studies on another track: mcatune table --track {tr}"
+                          for tr in others))
+    on = (f"the ride set {t['track']} (worst-ride MF)" if t.get("ride_set") else t.get("track", "s-curve"))
+    head = (f"Best MF per MCA x outer scale factor k on {on}, @ k_S1 = k_S/k"
             + (" (thesis Tab. 5.11 manual values in brackets)" if on_thesis_ride else ""))
     return (head + "\n"
             + table(("MCA", *[f"k={k}" for k in scales]), rows))

@@ -20,6 +20,16 @@ from service import formatting
 from service.cli_common import InputError, dump_json
 
 
+def split_scales(text: str, flag: str) -> list[float]:
+    """Comma-separated scale factors; an entry that is not a number is an error naming the flag (the
+    range is the study model's check)."""
+    try:
+        return [float(k) for k in text.split(",")]
+    except ValueError:
+        raise InputError(f"{flag}: expected comma-separated scale factors, e.g. 0.4,0.6, "
+                         f"got {text!r}") from None
+
+
 def split_tracks(text: str, flag: str = "--tracks") -> list[str]:
     """Comma-separated track names / CSV paths; an empty entry is an error naming the flag."""
     names = [t.strip() for t in text.split(",")]
@@ -105,13 +115,17 @@ def simulate_rides(args: argparse.Namespace) -> int:
 
 # -- tune --tracks -----------------------------------------------------------------------------------
 def ride_set_fields(args: argparse.Namespace) -> dict[str, Any]:
-    """The ride-set fields of the study ``tune --tracks`` creates: the rides, the aggregate (``q0.75``:
-    aggregate 'quantile' with q = 0.75), the feasibility rule and, with ``--mf-first``, the MF-first
-    weights.  The study model validates them (errors name its fields: ``aggregate``, ``tracks.1``)."""
+    """The ride-set fields of the study ``tune --tracks`` (or each cell of ``sweep --tracks``) creates:
+    the rides, the aggregate (``q0.75``: aggregate 'quantile' with q = 0.75), the feasibility rule,
+    ``tune --scales`` and, with ``--mf-first``, the MF-first weights.  The study model validates them
+    (errors name its fields: ``aggregate``, ``tracks.1``, ``scales``: a ride set only)."""
     from tuner.ride_set import MF_FIRST_WEIGHTS
 
-    fields: dict[str, Any] = {"tracks": split_tracks(args.tracks), "aggregate": args.aggregate,
-                              "feasibility": args.feasibility}
+    fields: dict[str, Any] = {"aggregate": args.aggregate, "feasibility": args.feasibility}
+    if args.tracks:
+        fields["tracks"] = split_tracks(args.tracks)
+    if getattr(args, "ride_scales", None):
+        fields["scales"] = split_scales(args.ride_scales, "--scales")
     if args.aggregate.startswith("q"):
         try:
             fields.update(aggregate="quantile", q=float(args.aggregate[1:]))
@@ -139,7 +153,8 @@ def ride_set_payload(info: dict[str, Any], wall: float | None, db: str) -> dict[
     params, _ = config.problem().mca_params(best["params"])
     rides = ride_rows(best)
     ok = [r["MF"] for r in rides if r["MF"] is not None]
-    return {"mca": study["mca"], "scale": config.problem().scale, "tracks": list(config.tracks),
+    return {"mca": study["mca"], "scale": config.problem().scale, "scales": list(config.scales),
+            "tracks": list(config.tracks),
             "aggregate": config.ride_set().aggregate, "feasibility": config.feasibility,
             "study_id": study["id"], "status": study["status"],
             "best": {"number": best["number"], "params": best["params"], "cost": best["cost"],
@@ -165,9 +180,10 @@ def report_ride_set(info: dict[str, Any], args: argparse.Namespace, wall: float 
         print(dump_json(d))
         return
     print(f"study {d['study_id']} [{d['status']}] in {db}")
-    print(f"tuned {d['mca']} with preset {d['preset']} on {len(d['tracks'])} rides at k = "
-          f"{'free' if d['scale'] is None else format(d['scale'], 'g')}, aggregate '{d['aggregate']}', "
-          f"sampler {d['sampler']}, seed {d['seed']}")
+    k = (", ".join(f"{v:g}" for v in d["scales"]) + " (every ride at each)" if d["scales"]
+         else "free" if d["scale"] is None else format(d["scale"], "g"))
+    print(f"tuned {d['mca']} with preset {d['preset']} on {len(d['tracks'])} rides at k = {k}, "
+          f"aggregate '{d['aggregate']}', sampler {d['sampler']}, seed {d['seed']}")
     print(f"evaluations {d['evaluations']} of budget {d['budget']}" + (f" in {wall:.1f} s" if wall else ""))
     print(f"\nAssumptions in force ({len(d['assumptions'])}):")
     print("\n".join(f"  - {a}" for a in d["assumptions"]))
@@ -184,13 +200,18 @@ def report_ride_set(info: dict[str, Any], args: argparse.Namespace, wall: float 
     print("\n".join(outcome.next_steps(info["study"], db)))
 
 
-def add_tune_arguments(p: argparse.ArgumentParser) -> None:
-    """``--tracks`` and ``--aggregate`` of ``mcatune tune``."""
+def add_ride_set_arguments(p: argparse.ArgumentParser, ride_scales: bool = False) -> None:
+    """``--tracks``, ``--aggregate``, ``--mf-first`` and ``--feasibility`` of ``mcatune tune`` and
+    ``mcatune sweep``; with ``ride_scales`` (``tune``) also ``--scales``."""
     from tuner.ride_set import AGGREGATES, FEASIBILITY
 
     p.add_argument("--tracks", default=None, metavar="A,B,C.csv",
                    help="tune on several rides (built-in names and CSV files, comma-separated) instead of "
                         "--track: a ride-set study, stored like any other")
+    if ride_scales:
+        p.add_argument("--scales", dest="ride_scales", default=None, metavar="K1,K2",
+                       help="with --tracks: score every ride at each of these fixed outer scales k (one "
+                            "parameter set for all of them; not with --scale)")
     p.add_argument("--aggregate", default="worst", metavar="NAME",
                    help=f"cost over the rides of --tracks: {', '.join(AGGREGATES)} (e.g. q0.75; "
                         "default worst)")

@@ -78,10 +78,11 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
               "seed": args.seed, "sweep_id": sweep_id,
               "batch_size": args.batch_size if args.batch_size is not None
               else 1 if args.backend == "sequential" else args.workers}
-    if getattr(args, "tracks", None):  # a ride-set study: its first ride is its track
-        from service.ride_set_cmd import ride_set_fields
+    if getattr(args, "tracks", None) or getattr(args, "ride_scales", None):
+        from service.ride_set_cmd import ride_set_fields  # a ride set: its first ride is its track
 
-        del fields["track"]
+        if args.tracks:
+            del fields["track"]
         fields.update(ride_set_fields(args))
     return Study.from_mapping(fields)
 
@@ -248,7 +249,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                                   "('mcatune worker --once' runs them)" if left else str(exc)) from None
             statuses.append(outcome.status)
     wall = time.perf_counter() - t0
-    table = _table_payload(store, sweep_id, configs[0].store_fields()["track"])
+    table = _table_payload(store, sweep_id)
     if args.json:
         print(dump_json({"sweep_id": sweep_id, "studies": ids, "statuses": statuses, "wall_s": wall,
                          "table": table}))
@@ -259,9 +260,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _table_payload(store, sweep_id: str | None, track: str | None = None) -> dict[str, Any]:
-    from studies.table import TABLE_TRACK, best_mf_table, thesis_table
+    from studies.table import best_mf_table, thesis_table
 
-    t = best_mf_table(store, sweep_id, track or TABLE_TRACK)
+    t = best_mf_table(store, sweep_id, track)
     t["thesis"] = thesis_table()
     return t
 
@@ -550,13 +551,15 @@ def _tune_args(p: argparse.ArgumentParser) -> None:
                         "T_mpc: 0.12 for a 100 Hz ride); a searched one leaves the search space")
     p.add_argument("--param", action="append", default=None, metavar="NAME=VALUE",
                    help="one held MCA parameter, repeatable, e.g. T_mpc=0.12; wins over --params")
-    from service.ride_set_cmd import add_tune_arguments
-    add_tune_arguments(p)
+    from service.ride_set_cmd import add_ride_set_arguments
+    add_ride_set_arguments(p, ride_scales=True)
 
 
 def _sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mcas", required=True, help="'all' or a comma-separated list of MCA names")
     p.add_argument("--scales", required=True, help="comma-separated outer scale factors, e.g. 0.4,0.5")
+    from service.ride_set_cmd import add_ride_set_arguments
+    add_ride_set_arguments(p)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -576,7 +579,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     tb = sub.add_parser("table", help="best MF per MCA x scale factor (thesis Tab. 5.11 layout)")
     tb.add_argument("--sweep", default=None, help="only the studies of this sweep id")
     tb.add_argument("--track", default=None, help="only the studies on this track or ride set "
-                                                  "(default s-curve, the ride of Tab. 5.11)")
+                                                  "(default: the sweep's own, else s-curve, the ride of "
+                                                  "Tab. 5.11)")
     tb.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     _db_arg(tb)
     tb.set_defaults(func=cmd_table)

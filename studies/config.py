@@ -135,13 +135,9 @@ class StudyFields(BaseModel):
     space: Space = {}
 
 
-class StudyCell(StudyFields):
-    """One MCA of a study (a sweep has one per MCA × scale cell)."""
+class RideSetFields(StudyFields):
+    """The study fields plus a ride set: what a sweep's cells share (a sweep may tune on a ride set)."""
 
-    mca: Name = Field(description="MCA name, case-insensitive (GET /api/mcas)")
-    scale: Scale | None = Field(None, description="fixed outer scale k (default: the preset's)")
-    params: HeldParams = {}
-    name: Label = ""
     tracks: Tracks = []
     tracks_csv: TracksCSV = {}
     aggregate: Aggregate = Field("worst", description="cost of a ride set over its rides: the worst "
@@ -149,6 +145,15 @@ class StudyCell(StudyFields):
     q: Quantile | None = None
     feasibility: Feasibility = Field("every-ride", description="a ride set's candidate is feasible when "
                                      "G1 holds on every ride, or ('mf') always, G1 acting through MF only")
+
+
+class StudyCell(RideSetFields):
+    """One MCA of a study (a sweep has one per MCA × scale cell)."""
+
+    mca: Name = Field(description="MCA name, case-insensitive (GET /api/mcas)")
+    scale: Scale | None = Field(None, description="fixed outer scale k (default: the preset's)")
+    params: HeldParams = {}
+    name: Label = ""
     scales: RideScales = []
 
 

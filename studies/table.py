@@ -18,18 +18,24 @@ TABLE_TRACK = "s-curve"
 """The ride of the thesis's Tab. 5.11, the table's default."""
 
 
-def best_mf_table(store: Store, sweep_id: str | None = None, track: str = TABLE_TRACK) -> dict[str, Any]:
-    """{"track", "scales": [...], "mcas": [...], "cells": {mca: {scale: {MF, study_id, k_S, k_S1, cost}}}}.
+def best_mf_table(store: Store, sweep_id: str | None = None, track: str | None = None) -> dict[str, Any]:
+    """{"track", "ride_set", "tracks", "scales", "mcas", "cells": {mca: {scale: {MF, study_id, k_S, k_S1,
+    cost}}}}.
 
     A cell holds the best finished study (highest MF, then lowest cost) on ``track`` (a ride set
-    is named by its comma-joined rides) at a fixed outer scale k; studies that tune k (AT1-style)
-    have no fixed column and are left out.
+    is named by its comma-joined rides; its MF is the worst ride's) at a fixed outer scale k;
+    studies that tune k (AT1-style) have no fixed column and are left out.  Without ``track``: a
+    sweep's own track (the track of its first study), else the s-curve of Tab. 5.11.  ``tracks``
+    lists every track (or ride set) with a fixed-k study, to choose from.
     ``k_S1`` = k_S/k is what the MCA itself delivers of the requested k (eq. 5.15); a fixed-k
     study judges C4* on it (``tuner.cost.FIXED_K_SCALE_CRITERION``).
     """
+    studies = [s for s in store.list_studies(sweep_id=sweep_id, config=False) if s["scale"] is not None]
+    if track is None:
+        track = studies[0]["track"] if sweep_id and studies else TABLE_TRACK
     cells: dict[str, dict[str, dict[str, Any]]] = {}
-    for s in store.list_studies(sweep_id=sweep_id, config=False):
-        if s["scale"] is None or s["best_MF"] is None or s["track"] != track:
+    for s in studies:
+        if s["best_MF"] is None or s["track"] != track:
             continue
         key = f"{s['scale']:.2f}"
         cur = cells.setdefault(s["mca"], {}).get(key)
@@ -42,4 +48,5 @@ def best_mf_table(store: Store, sweep_id: str | None = None, track: str = TABLE_
     scales = sorted({k for row in cells.values() for k in row}, key=float)
     from mcas.registry import mca_names
     order = [m for m in mca_names() if m in cells] + sorted(m for m in cells if m not in mca_names())
-    return {"track": track, "scales": scales, "mcas": order, "cells": cells}
+    return {"track": track, "ride_set": "," in track, "tracks": sorted({s["track"] for s in studies}),
+            "scales": scales, "mcas": order, "cells": cells}

@@ -444,6 +444,30 @@ def test_sweep_queues_one_study_per_cell_and_table(client):
     assert table["cells"]["ZyRo"]["0.40"]["study_id"] == ids[0] and "thesis" in table
 
 
+def test_sweep_on_a_ride_set_queues_ride_set_cells_and_tables_them_by_their_rides(client):
+    r = client.post("/api/sweeps", json={"mcas": ["CLRN"], "scales": [0.4, 0.5], "budget": 2, "seed": 1,
+                                         "tracks": ["s-curve", "corner"], "aggregate": "mean"}, headers=AUTH)
+    assert r.status_code == 202, r.text
+    ids, sweep = r.json()["ids"], r.json()["sweep_id"]
+    configs = [client.get(f"/api/studies/{sid}").json()["config"] for sid in ids]
+    assert [(c["scale"], c["tracks"], c["aggregate"]) for c in configs] == [
+        (0.4, ["s-curve", "corner"], "mean"), (0.5, ["s-curve", "corner"], "mean")]
+    _run_here(client, ids[0])
+    table = client.get("/api/table", params={"sweep_id": sweep}).json()   # the sweep's own rides
+    assert table["track"] == "s-curve,corner" and table["ride_set"] and table["tracks"] == ["s-curve,corner"]
+    assert table["cells"]["CLRN"]["0.40"]["study_id"] == ids[0]
+    plain = client.get("/api/table").json()                               # default: the s-curve
+    assert plain["track"] == "s-curve" and not plain["ride_set"] and plain["cells"] == {}
+    assert plain["tracks"] == ["s-curve,corner"]
+    r = client.post("/api/sweeps", json={"mcas": ["CLRN"], "scales": [0.4], "budget": 2,
+                                         "tracks": ["s-curve", "nope"]}, headers=AUTH)
+    assert r.status_code == 422 and r.json()["message"].startswith("tracks.1:"), r.text
+    r = client.post("/api/sweeps", json={"mcas": ["CLRN"], "scales": [0.4], "budget": 2,
+                                         "tracks": ["s-curve", "mine.csv"]}, headers=AUTH)
+    assert r.status_code == 422 and r.json()["message"].startswith("tracks.1: a CSV ride needs"), r.text
+    assert client.get("/api/studies").json()["total"] == 2
+
+
 def test_sweep_bad_cell_names_its_index_and_writes_nothing(client):
     r = client.post("/api/sweeps", json={"mcas": ["ZyRo", "Nope"], "scales": [0.4], "budget": 3},
                     headers=AUTH)

@@ -552,16 +552,27 @@ def test_study_page_analysis_plots_and_rating_form(live):
     _close(page, errors)
 
 
-def test_study_page_shows_the_mf_per_ride_of_a_ride_set_study(live):
-    """Last in this module: its study adds a CLRN k = 0.45 cell to the grid the tests above count."""
+def test_a_ride_set_from_the_form_shows_its_mf_per_ride_and_its_own_grid(live):
+    """Last in this module: its study adds a CLRN k = 0.45 cell on the ride set s-curve,corner.  The
+    form sends the track and the picked rides as ``tracks``; the study page shows MF per ride; the
+    overview's track choice shows the ride set's grid, its cells marked as worst-ride MF."""
     server, out = live["server"], live["out"]
-    r = server.http.post("/api/studies", json={"mca": "CLRN", "scale": 0.45, "budget": 4, "seed": 2,
-                                               "tracks": ["s-curve", "corner"], "aggregate": "mean"})
-    assert r.status_code == 202, r.text
-    sid = r.json()["id"]
+    page, errors = _open(live, "/dashboard/jobs.html")
+    page.wait_for_selector("#f-rides option[value='corner']", state="attached")
+    page.fill("#f-token", TOKEN)
+    page.select_option("#f-mca", "CLRN")
+    for field, value in (("#f-scale", "0.45"), ("#f-budget", "4"), ("#f-seed", "2")):
+        page.fill(field, value)
+    page.select_option("#f-track", "s-curve")
+    page.select_option("#f-rides", ["s-curve", "corner"])   # the track itself is not listed twice
+    page.select_option("#f-aggregate", "mean")
+    page.click("#f-submit")
+    sid = page.wait_for_selector("#new-study-link").get_attribute("href").split("id=")[1]
+    assert "2 rides" in page.text_content("#form-status")
     assert wait_done(server.http, [sid]) == ["done"]
-    best = server.http.get(f"/api/studies/{sid}").json()["best"]
-    page, errors = _page(live)
+    study = server.http.get(f"/api/studies/{sid}").json()
+    assert study["config"]["tracks"] == ["s-curve", "corner"] and study["config"]["aggregate"] == "mean"
+    best = study["best"]
     page.goto(f"{server.base}/dashboard/study.html?id={sid}")
     page.wait_for_selector("body[data-ready='1']", timeout=30_000)
     assert page.is_visible("#rides-table")
@@ -575,4 +586,13 @@ def test_study_page_shows_the_mf_per_ride_of_a_ride_set_study(live):
     page.goto(f"{server.base}/dashboard/study.html?id={single['id']}")
     page.wait_for_selector("body[data-ready='1']", timeout=30_000)
     assert not page.is_visible("#rides-section") and page.locator("#rides-table").count() == 0
+    page.goto(f"{server.base}/dashboard/")
+    page.wait_for_selector("#grid[data-ready='1']")
+    assert page.locator("a.cell.ride-set").count() == 0 and "on s-curve" in page.text_content("caption")
+    page.select_option("#track", "s-curve,corner")
+    page.wait_for_selector("a.cell.ride-set")
+    assert _grid_values(page) == [["CLRN", "0.45", str(best["MF"]), sid]]
+    assert "worst-ride MF" in page.text_content("caption")
+    assert "worst-ride MF" in page.get_attribute("a.cell.ride-set", "aria-label")
+    page.screenshot(path=str(out / "overview-ride-set.png"), full_page=True)
     _close(page, errors)

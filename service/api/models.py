@@ -1,7 +1,7 @@
 """Pydantic v2 request and response models of the REST API (SPEC §8).
 
 The study bodies are the study model's own fields (``studies.config.StudyCell`` /
-``StudyFields``: strict types, every bound defined there); the bounds that depend on the
+``RideSetFields``: strict types, every bound defined there); the bounds that depend on the
 server's :class:`ApiSettings` (budget, workers, batch size, sweep cells) are narrowed by
 :func:`build_models`, so ``/openapi.json`` states the limits in force.  The checks against the
 MCA, preset and sampler run once, in ``Study.from_mapping``; its ``FieldError`` is a 422.
@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from mcas.tracks import track_names
 from service.api.settings import ApiSettings
-from studies.config import FiniteFloat, Name, Scale, StudyCell, StudyFields, Text
+from studies.config import FiniteFloat, Name, RideSetFields, Scale, StudyCell, Text
 from studies.trials import RideResult, StoredTrial
 
 StudyStatus = Literal["queued", "running", "done", "failed", "cancelled"]
@@ -85,8 +85,9 @@ def build_models(settings: ApiSettings) -> ApiModels:
     class StudyRequest(ApiStudy, StudyCell):
         """``POST /api/studies``: one tuning study, queued for a worker."""
 
-    class SweepRequest(ApiStudy, StudyFields):
-        """``POST /api/sweeps``: MCAs × scale factors, one queued study per cell (Tab. 5.11 grid)."""
+    class SweepRequest(ApiStudy, RideSetFields):
+        """``POST /api/sweeps``: MCAs × scale factors, one queued study per cell (Tab. 5.11 grid), on a
+        track or a ride set (``tracks``)."""
 
         mcas: Annotated[list[Name], Field(min_length=1, max_length=settings.max_sweep_cells,
                                           description='MCA names, or ["all"]')]
@@ -245,6 +246,8 @@ class MFTable(BaseModel):
     """Best MF per MCA x scale factor (Tab. 5.11 layout) and the thesis's table."""
 
     track: str = Field(description="the track (or comma-joined ride set) of the studies in the table")
+    ride_set: bool = Field(description="the track is a ride set: a cell's MF is its worst ride's")
+    tracks: list[str] = Field(description="every track or ride set with a fixed-k study (of the sweep)")
     scales: list[str] = Field(description="the fixed outer scales k, as '0.40'")
     mcas: list[str]
     cells: dict[str, dict[str, TableCell]] = Field(description="MCA -> scale -> best study")

@@ -228,13 +228,14 @@ def resume(study_id: StudyId, store: StoreDep) -> Queued:
     return Queued(id=study_id)
 
 
-TableTrack = Annotated[RideName, Query(description="only the studies on this track or ride set")]
+TableTrack = Annotated[RideName | None, Query(description="only the studies on this track or ride set "
+                                                           "(default: the sweep's, else s-curve)")]
 
 
 @router.get("/table", response_model=MFTable)
-def table(store: StoreDep, sweep_id: SweepId = None, track: TableTrack = "s-curve") -> Any:
-    """Best MF per MCA × scale factor (Tab. 5.11 layout) of the studies on one track (default the
-    s-curve of Tab. 5.11), and the thesis's table."""
+def table(store: StoreDep, sweep_id: SweepId = None, track: TableTrack = None) -> Any:
+    """Best MF per MCA × scale factor (Tab. 5.11 layout) of the studies on one track (default: the
+    sweep's own, else the s-curve of Tab. 5.11), and the thesis's table."""
     from studies.table import best_mf_table, thesis_table
 
     out = best_mf_table(store, sweep_id, track)

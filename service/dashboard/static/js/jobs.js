@@ -20,8 +20,10 @@ function say(message, isError = false) {
 
 async function fillForm() {
   const [mcas, m, tracks] = await Promise.all([getJSON("/api/mcas"), meta(), getJSON("/api/tracks")]);
-  $("f-track").replaceChildren(...tracks.map((t) => el("option", { value: t.name, title: t.description },
-    `${t.name} (${Math.round(t.duration_s)} s)`)));
+  const options = () => tracks.map((t) => el("option", { value: t.name, title: t.description },
+    `${t.name} (${Math.round(t.duration_s)} s)`));
+  $("f-track").replaceChildren(...options());
+  $("f-rides").replaceChildren(...options());
   const mcaSel = $("f-mca");
   mcaSel.replaceChildren(...mcas.map((x) => el("option", { value: x.name }, `${x.name} — ${x.family}`)));
   const presets = Object.fromEntries(mcas.map((x) => [x.name, x.tuning_presets]));
@@ -104,15 +106,23 @@ async function submit(ev) {
     if (b[key] === null) return;
   }
   const upload = $("f-track-file").files[0];
-  if (upload) {  // the server checks it (size, header, rows) and answers naming track_csv
+  const first = upload ? "upload.csv" : b.track;
+  const more = [...$("f-rides").selectedOptions].map((o) => o.value).filter((t) => t !== first);
+  if (more.length) {  // a ride set: the track (or the upload) is its first ride
+    b.tracks = [first, ...more];
+    b.aggregate = $("f-aggregate").value;
+    delete b.track;
+    if (upload) b.tracks_csv = { [first]: await upload.text() };
+  } else if (upload) {  // the server checks it (size, header, rows) and answers naming track_csv
     b.track_csv = await upload.text();
     delete b.track;
   }
   $("f-submit").disabled = true;
   try {
     const res = await postJSON("/api/studies", b);
+    const rides = b.tracks ? `, ${b.tracks.length} rides` : "";
     say(["Queued study ", el("a", { href: `study.html?id=${encodeURIComponent(res.id)}`, id: "new-study-link" },
-      shortId(res.id)), ` (${b.mca}, ${b.preset}, budget ${b.budget}).`]);
+      shortId(res.id)), ` (${b.mca}, ${b.preset}, budget ${b.budget}${rides}).`]);
     upsert(await getJSON(`/api/studies/${encodeURIComponent(res.id)}`));
     render();
     live?.watch(res.id).catch(() => {});

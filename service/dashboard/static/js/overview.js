@@ -8,6 +8,7 @@ import { LiveJobs } from "./live.js";
 const grid = document.getElementById("grid");
 const jobsBox = document.getElementById("jobs");
 const sweepSelect = document.getElementById("sweep");
+const trackSelect = document.getElementById("track");
 const thesisToggle = document.getElementById("thesis-layer");
 
 let levels = [];
@@ -44,10 +45,12 @@ function cell(table, mca, key, r, c, withThesis) {
   const delta = ref === null ? null : info.MF - ref;
   const live = info.status !== "done"
     ? el("span", { class: "badge" }, `${info.status} ${Math.round((100 * info.n_trials) / info.budget)}%`) : null;
+  const mfName = table.ride_set ? "worst-ride MF" : "MF";
   return el("td", {}, el("a", {
-    class: `cell ${lvl.cls}`, href: `study.html?id=${encodeURIComponent(info.study_id)}`,
+    class: `cell ${lvl.cls}${table.ride_set ? " ride-set" : ""}`,
+    href: `study.html?id=${encodeURIComponent(info.study_id)}`,
     dataset: { row: r, col: c, mca, scale: key, mf: info.MF, studyId: info.study_id },
-    "aria-label": `${mca}, k = ${key}: MF ${info.MF} (${lvl.name}), study ${info.status}`
+    "aria-label": `${mca}, k = ${key}: ${mfName} ${info.MF} (${lvl.name}), study ${info.status}`
       + (ref === null ? "" : `; thesis MF ${ref}`),
     title: `study ${shortId(info.study_id)} · cost ${fmt(info.cost)} · k_S ${fmt(info.k_S, 3)} · `
       + `k_S1 ${fmt(info.k_S1, 3)} · `
@@ -76,9 +79,10 @@ function renderGrid(table) {
   const head = el("tr", {}, el("th", { scope: "col" }, "MCA"), keys.map((k) => el("th", { scope: "col" }, `k = ${k}`)));
   const body = mcas.map((m, r) => el("tr", {}, el("th", { scope: "row" }, m),
     keys.map((k, c) => cell(table, m, k, r, c, withThesis))));
-  const caption = el("caption", {}, withThesis
+  const on = table.ride_set ? ` on the ride set ${table.track} (worst-ride MF)` : ` on ${table.track}`;
+  const caption = el("caption", {}, (withThesis
     ? "Best MF (number), thesis Tab. 5.11 manual MF below it and the difference"
-    : "Best MF of the tuned studies");
+    : "Best MF of the tuned studies") + on);
   grid.replaceChildren(el("table", { class: "heatmap", id: "heatmap" }, caption, el("thead", {}, head),
     el("tbody", {}, body)));
   grid.dataset.ready = "1";
@@ -106,9 +110,18 @@ function moveFocus(ev) {
   }
 }
 
+function fillTracks(table) {
+  const names = [...new Set([table.track, ...table.tracks])];
+  trackSelect.replaceChildren(...names.map((t) => el("option", { value: t }, t)));
+  trackSelect.value = table.track;
+}
+
 async function loadTable() {
-  const sweep = sweepSelect.value;
-  const table = await getJSON(`/api/table${sweep ? `?sweep_id=${encodeURIComponent(sweep)}` : ""}`);
+  const query = new URLSearchParams();
+  if (sweepSelect.value) query.set("sweep_id", sweepSelect.value);
+  if (trackSelect.value) query.set("track", trackSelect.value);
+  const table = await getJSON(`/api/table${query.size ? `?${query}` : ""}`);
+  fillTracks(table);
   renderGrid(table);
 }
 
@@ -163,7 +176,11 @@ async function main() {
   }
   grid.addEventListener("keydown", moveFocus);
   thesisToggle.addEventListener("change", () => lastTable && renderGrid(lastTable));
-  sweepSelect.addEventListener("change", () => loadTable().catch((err) => showError(grid, err)));
+  sweepSelect.addEventListener("change", () => {
+    trackSelect.value = ""; // the sweep's own track
+    loadTable().catch((err) => showError(grid, err));
+  });
+  trackSelect.addEventListener("change", () => loadTable().catch((err) => showError(grid, err)));
   const m = await meta();
   const live = new LiveJobs((s) => { renderJob(s); renderJobs(); }, (s) => {
     if (!s.status) jobRows.delete(s.id); // finished between two polls, without a stream
