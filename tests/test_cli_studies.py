@@ -135,15 +135,16 @@ def test_a_sweep_on_another_track_tables_its_own_cells(tmp_path, capsys):
 
 def test_a_ride_set_sweep_and_tune_scales_from_the_cli(tmp_path, capsys):
     db = f"sqlite:///{tmp_path / 'r.db'}"
+    run = ["--backend", "sequential", "--no-progress", "--json", "--db", db]
     assert main(["sweep", "--mcas", "clrn", "--scales", "0.5", "--budget", "2", "--tracks", "s-curve,corner",
-                 "--aggregate", "mean", "--backend", "sequential", "--no-progress", "--json", "--db", db]) == 0
+                 "--aggregate", "mean", *run]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["table"]["track"] == "s-curve,corner" and out["table"]["ride_set"]
     assert out["table"]["cells"]["CLRN"]["0.50"]["MF"] is not None
     assert main(["table", "--db", db]) == 0   # the s-curve table points at the ride set's
     assert "mcatune table --track s-curve,corner" in capsys.readouterr().out
-    assert main(["tune", "--mca", "clrn", "--budget", "2", "--tracks", "s-curve,corner", "--scales", "0.4,0.6",
-                 "--backend", "sequential", "--no-progress", "--json", "--db", db]) == 0
+    assert main(["tune", "--mca", "clrn", "--budget", "2", "--tracks", "s-curve,corner", "--scales",
+                 "0.4,0.6", *run]) == 0
     tuned = json.loads(capsys.readouterr().out)
     assert tuned["scales"] == [0.4, 0.6]
     assert [r["track"] for r in tuned["rides"]] == ["s-curve@0.4", "corner@0.4", "s-curve@0.6", "corner@0.6"]
