@@ -171,3 +171,32 @@ def test_tustin_is_cont2discretes_bilinear_formula_to_rounding():
             np.testing.assert_allclose(got, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
     with pytest.raises(ValueError, match="singular"):
         tustin(np.eye(2) * 160.0, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)), 0.0125)
+
+
+def test_a_csv_ride_runs_on_the_kernels_compiled_for_built_in_tracks(tmp_path):
+    """A CSV track's arrays have the layout of a built-in track's, so no kernel compiles again (a
+    second specialisation would cost a fresh install seconds and skip numba's on-disk cache)."""
+    import sys
+
+    from numba.core.registry import CPUDispatcher
+
+    import criteria
+    from mcas.pipeline import simulate_ride
+    from mcas.registry import get_mca
+    from mcas.tracks import get_track, read_track_csv, write_track_csv
+
+    def signatures() -> dict[str, int]:
+        return {f"{mod}.{name}": len(obj.signatures) for mod, m in list(sys.modules.items())
+                if mod.startswith(("mcas", "criteria")) for name, obj in vars(m).items()
+                if isinstance(obj, CPUDispatcher)}
+
+    built_in = get_track("lane-change")
+    csv = read_track_csv(write_track_csv(built_in, tmp_path / "ride.csv"))
+    profile = criteria.get_profile("default")
+    for name in ("CLRN", "ADRN", "ZyRo", "OpTNon", "MPC"):
+        spec = get_mca(name)
+        p = spec.preset("default")
+        criteria.evaluate(simulate_ride(spec, p, built_in, 0.4), profile)
+        before = signatures()
+        criteria.evaluate(simulate_ride(spec, p, csv, 0.4), profile)
+        assert signatures() == before, name
