@@ -199,12 +199,11 @@ def run(target: Target, p: ExMPCFKParams) -> MCAOutput:
         u, theta = np.zeros(2), np.zeros(5)
         loop = (np.ascontiguousarray(A), np.ascontiguousarray(B), *ctrl.interior_data, INTERIOR_MARGIN,
                 np.empty(ctrl.qp.n_U), xs, us)
-        j = 0
         f_ref = np.ascontiguousarray(f_y, dtype=float)
-        while (j := kernel.segment(j, J, ratio, f_ref, x, u, theta, 4, False, *loop)) < J:
+        j = kernel.segment(0, J, False, ratio, f_ref, x, u, theta, 4, False, *loop)
+        while j < J:
             u[:] = ctrl.solve_qp(theta)[:2]  # a bound is near: the QP (DAQP)
-            kernel.advance(theta, u, loop[0], loop[1], 4, j, xs, us, x)
-            j += 1
+            j = kernel.segment(j, J, True, ratio, f_ref, x, u, theta, 4, False, *loop)
     else:
         for j in range(J):
             x[4] = f_y[j * ratio]

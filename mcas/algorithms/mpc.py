@@ -182,9 +182,8 @@ class _Design:
         ratio = check_sample_time(p, Ts)
         qp, Ad, Bd = build_qp(p)
         A, B, _ = model(p)
-        pairs = [discretise_zoh(A, B, m * Ts) for m in range(ratio)]
-        return cls(qp=qp, Ad=Ad, Bd=Bd, Phi=np.stack([a for a, _ in pairs]),
-                   Gam=np.stack([b for _, b in pairs]), ratio=ratio, ref=reference_otolith(Ts))
+        Phi, Gam = kernel.held_powers(*discretise_zoh(A, B, Ts), ratio)   # e^{[[A, B], [0, 0]]·m·Ts}
+        return cls(qp=qp, Ad=Ad, Bd=Bd, Phi=Phi, Gam=Gam, ratio=ratio, ref=reference_otolith(Ts))
 
 
 ASSUMPTIONS = (
@@ -216,11 +215,10 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
     theta = np.zeros(11)
     loop = (np.ascontiguousarray(d.Ad), np.ascontiguousarray(d.Bd), *ctrl.interior_data, INTERIOR_MARGIN,
             np.empty(d.qp.n_U), xs, us)
-    j = 0
-    while (j := kernel.segment(j, J, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)) < J:
+    j = kernel.segment(0, J, False, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
+    while j < J:
         u[:] = ctrl.solve_qp(theta)[:2]  # a bound is near: the QP (DAQP)
-        kernel.advance(theta, u, loop[0], loop[1], 8, j, xs, us, x)
-        j += 1
+        j = kernel.segment(j, J, True, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
     xf = kernel.zoh_trajectory(np.ascontiguousarray(d.Phi), np.ascontiguousarray(d.Gam), xs, us, d.ratio, n)
     j = np.arange(n) // d.ratio
     a, phi, phi_dot, S, v = _outputs(xf)

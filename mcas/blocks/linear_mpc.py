@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mcas.kernels import compiled
+from mcas.kernels import mpc as kernel
+from mcas.kernels.mpc import interior_solution
 
 QP_TOL = 1e-9
 INTERIOR_MARGIN = 1e-6
@@ -76,22 +77,12 @@ class Prediction:
     @classmethod
     def build(cls, A: np.ndarray, B: np.ndarray, N: int, Nc: int, n_extra: int = 0) -> Prediction:
         A, B = np.asarray(A, float), np.asarray(B, float)
-        n, m = B.shape
+        n = B.shape[0]
         if not (isinstance(N, int) and N >= 1):
             raise ValueError(f"Prediction: horizon N must be an integer ≥ 1, got {N!r}")
         if not (isinstance(Nc, int) and 1 <= Nc <= N):
             raise ValueError(f"Prediction: control horizon Nc must be an integer in [1, N={N}], got {Nc!r}")
-        nU, nth = m * Nc, n + n_extra
-        Uu = np.zeros((N, m, nU))
-        for i in range(N):
-            j = min(i, Nc - 1)
-            Uu[i, :, j * m:(j + 1) * m] = np.eye(m)
-        Xu = np.zeros((N + 1, n, nU))
-        Xt = np.zeros((N + 1, n, nth))
-        Xt[0, :, :n] = np.eye(n)
-        for i in range(N):
-            Xu[i + 1] = A @ Xu[i] + B @ Uu[i]
-            Xt[i + 1] = A @ Xt[i]
+        Xu, Xt, Uu = kernel.condense(np.ascontiguousarray(A), np.ascontiguousarray(B), N, Nc, n + n_extra)
         return cls(A=A, B=B, N=N, Nc=Nc, n_extra=n_extra, Xu=Xu, Xt=Xt, Uu=Uu)
 
     @property
@@ -196,7 +187,6 @@ class OnlineQP:
 
         self.qp = qp
         self._model = daqp.Model()
-        lo, hi = qp.bounds(np.zeros(qp.F.shape[1]))
         # DAQP wants finite bounds: ±1e30 stands for "unbounded".
         self._lo0 = np.where(np.isfinite(qp.lo), qp.lo, -1e30)
         self._hi0 = np.where(np.isfinite(qp.hi), qp.hi, 1e30)
@@ -207,54 +197,38 @@ class OnlineQP:
             raise ValueError(f"OnlineQP: DAQP setup failed (exit flag {flag}); is H positive definite?")
         self.iterations = 0
         self._K0 = np.ascontiguousarray(-np.linalg.solve(qp.H, qp.F))
-        self._A = np.ascontiguousarray(qp.A, dtype=float)
+        self._GT = np.ascontiguousarray((qp.A @ self._K0 + qp.L).T)
+        self._F = np.ascontiguousarray(qp.F, dtype=float)
         self._L = np.ascontiguousarray(qp.L, dtype=float)
         self._U0 = np.empty(qp.n_U)
+        self._rows = np.empty(qp.A.shape[0])
+        self._f = np.empty(qp.n_U)
+        self._blower, self._bupper = np.empty(qp.A.shape[0]), np.empty(qp.A.shape[0])
 
     def reset(self) -> None:
         self._model.update(sense=np.zeros(self.qp.A.shape[0], dtype=np.intc))
 
     def solve(self, theta: np.ndarray) -> np.ndarray:
         theta = np.ascontiguousarray(theta, dtype=float)
-        if interior_solution(self._K0, self._A, self._L, self._lo0, self._hi0, theta, INTERIOR_MARGIN,
-                             self._U0):
+        if interior_solution(self._K0, self._GT, self._lo0, self._hi0, theta, INTERIOR_MARGIN, self._U0,
+                             self._rows):
             return self._U0.copy()
         return self.solve_qp(theta)
 
     @property
     def interior_data(self) -> tuple[np.ndarray, ...]:
-        """(K0, A, L, lo, hi) of the interior check, for compiled loops that run it themselves."""
-        return self._K0, self._A, self._L, self._lo0, self._hi0
+        """(K0, Gᵀ, lo, hi) of the interior check (G = A·K0 + L), for compiled loops that run it."""
+        return self._K0, self._GT, self._lo0, self._hi0
 
     def solve_qp(self, theta: np.ndarray) -> np.ndarray:
         """The QP solved by DAQP (warm-started), without the interior shortcut."""
-        shift = self.qp.L @ theta
-        self._model.update(f=self.qp.F @ theta, bupper=self._hi0 - shift, blower=self._lo0 - shift)
+        kernel.qp_vectors(self._F, self._L, self._lo0, self._hi0, theta, self._f, self._blower, self._bupper)
+        self._model.update(f=self._f, bupper=self._bupper, blower=self._blower)
         U, _, flag, info = self._model.solve()
         if flag < 1:
             raise QPInfeasibleError(f"MPC QP not solved (DAQP exit flag {flag}) at θ = {np.round(theta, 6)}")
-        self.iterations += int(info["iterations"])
-        return np.asarray(U)
-
-
-@compiled
-def interior_solution(K0, A, L, lo, hi, theta, margin, U):
-    """U = K0·θ (the unconstrained minimiser); True when lo − Lθ + margin < A U < hi − Lθ − margin."""
-    nU, nth = K0.shape
-    for i in range(nU):
-        acc = 0.0
-        for j in range(nth):
-            acc += K0[i, j] * theta[j]
-        U[i] = acc
-    for r in range(A.shape[0]):
-        au = 0.0
-        for i in range(nU):
-            au += A[r, i] * U[i]
-        for j in range(nth):
-            au += L[r, j] * theta[j]
-        if not (lo[r] + margin < au < hi[r] - margin):
-            return False
-    return True
+        self.iterations += info["iterations"]
+        return U
 
 
 def _row_range(qp: ParametricQP, theta_lo: np.ndarray, theta_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
