@@ -121,11 +121,16 @@ def horizons(p: MPCParams) -> tuple[int, int]:
     return Np, Nc
 
 
-def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
-    """QP in θ = [x (8), f̂_V ref, u_prev (2)]; returns (qp, A_d, B_d) at T_mpc."""
+def build_qp(p: MPCParams, Ts: float | None = None) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
+    """QP in θ = [x (8), f̂_V ref, u_prev (2)]; returns (qp, Φ, Γ): the ZOH transitions of the model
+    over m·Ts, m = 0..T_mpc/Ts, for the track sample time Ts (default T_mpc), the last one the
+    MPC's step A_d, B_d.  They are the powers of the one-sample pair e^{[[A, B], [0, 0]]·Ts}."""
     Np, Nc = horizons(p)
+    Ts = p.T_mpc if Ts is None else Ts
+    ratio = check_sample_time(p, Ts)
     A, B, C = model(p)
-    Ad, Bd = discretise_zoh(A, B, p.T_mpc)
+    Phi, Gam = kernel.held_powers(*discretise_zoh(A, B, Ts), ratio + 1)
+    Ad, Bd = Phi[ratio], Gam[ratio]
     pred = Prediction.build(Ad, Bd, Np, Nc, n_extra=3)
     ref = np.zeros((4, 11))
     ref[0, 8] = -1.0                                   # y1 − f̂_V
@@ -142,7 +147,7 @@ def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
             pred.signal(range(Nc), Cx=wd, Du=np.array([[p.c1, 0.0]])) + (-p.omega_dot_max, p.omega_dot_max),
             pred.input_increments(slice(9, 11)) + (-np.tile([p.du1_max, p.du2_max], Nc),
                                                    np.tile([p.du1_max, p.du2_max], Nc))]
-    return ParametricQP.from_terms(costs, cons), Ad, Bd
+    return ParametricQP.from_terms(costs, cons), Phi, Gam
 
 
 def check_sample_time(p: MPCParams, Ts: float) -> int:
@@ -172,18 +177,17 @@ class _Design:
     qp: ParametricQP
     Ad: np.ndarray
     Bd: np.ndarray
-    Phi: np.ndarray     # (ratio, 8, 8) ZOH transition over m·Ts
-    Gam: np.ndarray     # (ratio, 8, 2)
+    Phi: np.ndarray     # (ratio + 1, 8, 8) ZOH transition over m·Ts
+    Gam: np.ndarray     # (ratio + 1, 8, 2)
     ratio: int
     ref: DiscreteStateSpace
 
     @classmethod
     def make(cls, p: MPCParams, Ts: float) -> _Design:
         ratio = check_sample_time(p, Ts)
-        qp, Ad, Bd = build_qp(p)
-        A, B, _ = model(p)
-        Phi, Gam = kernel.held_powers(*discretise_zoh(A, B, Ts), ratio)   # e^{[[A, B], [0, 0]]·m·Ts}
-        return cls(qp=qp, Ad=Ad, Bd=Bd, Phi=Phi, Gam=Gam, ratio=ratio, ref=reference_otolith(Ts))
+        qp, Phi, Gam = build_qp(p, Ts)
+        return cls(qp=qp, Ad=Phi[ratio], Bd=Gam[ratio], Phi=Phi, Gam=Gam, ratio=ratio,
+                   ref=reference_otolith(Ts))
 
 
 ASSUMPTIONS = (

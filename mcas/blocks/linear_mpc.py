@@ -95,36 +95,27 @@ class Prediction:
 
     def signal(self, steps: Sequence[int], Cx: np.ndarray | None = None, Du: np.ndarray | None = None,
                Et: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ.
-
-        All steps in one stacked product (each step's block the same matrix product as alone)."""
+        """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ."""
         idx = list(steps)
+        if idx and (min(idx) < 0 or max(idx) > self.N):
+            raise ValueError(f"Prediction.signal: steps in 0..N={self.N}, got {min(idx)}..{max(idx)}")
+        if Du is not None and idx and max(idx) >= self.N:
+            raise ValueError(f"Prediction.signal: no input u_{max(idx)} beyond the horizon N={self.N}")
         rows = next(a.shape[0] for a in (Cx, Du, Et) if a is not None)
-        M = np.zeros((len(idx), rows, self.n_U))
-        L = np.zeros((len(idx), rows, self.n_theta))
-        if Cx is not None:
-            M += Cx @ self.Xu[idx]
-            L += Cx @ self.Xt[idx]
-        if Du is not None:
-            beyond = [i for i in idx if i >= self.N]
-            if beyond:
-                raise ValueError(f"Prediction.signal: no input u_{beyond[0]} beyond the horizon N={self.N}")
-            M += Du @ self.Uu[idx]
-        if Et is not None:
-            L += Et
+
+        def term(a):    # an absent term: a matrix with no columns
+            return np.zeros((rows, 0)) if a is None else np.ascontiguousarray(a, dtype=float)
+
+        M, L = kernel.stacked_signal(self.Xu, self.Xt, self.Uu, np.array(idx, dtype=np.int64),
+                                     term(Cx), term(Du), term(Et))
         return M.reshape(-1, self.n_U), L.reshape(-1, self.n_theta)
 
     def input_increments(self, prev_slice: slice) -> tuple[np.ndarray, np.ndarray]:
         """Δu_i = u_i − u_{i−1} for i = 0..Nc−1, u_{−1} the θ entries at ``prev_slice``."""
-        m = self.B.shape[1]
-        M = np.zeros((m * self.Nc, self.n_U))
-        L = np.zeros((m * self.Nc, self.n_theta))
-        for i in range(self.Nc):
-            M[i * m:(i + 1) * m, i * m:(i + 1) * m] = np.eye(m)
-            if i == 0:
-                L[:m, prev_slice] = -np.eye(m)
-            else:
-                M[i * m:(i + 1) * m, (i - 1) * m:i * m] = -np.eye(m)
+        m, nU = self.B.shape[1], self.n_U
+        M = np.eye(nU) - np.eye(nU, k=-m)
+        L = np.zeros((nU, self.n_theta))
+        L[:m, prev_slice] = -np.eye(m)
         return M, L
 
 
@@ -149,19 +140,16 @@ class ParametricQP:
         H = np.zeros((nU, nU))
         F = np.zeros((nU, nth))
         for M, L, w in costs:
-            W = np.broadcast_to(np.asarray(w, float), (M.shape[0],))
-            H += 2.0 * M.T @ (W[:, None] * M)
-            F += 2.0 * M.T @ (W[:, None] * L)
+            W = np.empty(M.shape[0])
+            W[:] = w
+            kernel.add_gram(np.ascontiguousarray(M, float), np.ascontiguousarray(L, float), W, H, F)
         H = 0.5 * (H + H.T)
-        if constraints:
-            A = np.vstack([c[0] for c in constraints])
-            L = np.vstack([c[1] for c in constraints])
-            lo = np.concatenate([np.broadcast_to(np.asarray(c[2], float), c[0].shape[:1])
-                                 for c in constraints])
-            hi = np.concatenate([np.broadcast_to(np.asarray(c[3], float), c[0].shape[:1])
-                                 for c in constraints])
-        else:
-            A, L, lo, hi = np.zeros((0, nU)), np.zeros((0, nth)), np.zeros(0), np.zeros(0)
+        rows = sum(c[0].shape[0] for c in constraints)
+        A, L, lo, hi = np.empty((rows, nU)), np.empty((rows, nth)), np.empty(rows), np.empty(rows)
+        r = 0
+        for M, Lc, lo_c, hi_c in constraints:
+            r, r0 = r + M.shape[0], r
+            A[r0:r], L[r0:r], lo[r0:r], hi[r0:r] = M, Lc, lo_c, hi_c
         return cls(H=H, F=F, A=A, L=L, lo=lo, hi=hi)
 
     @property
@@ -198,8 +186,7 @@ class OnlineQP:
         self.iterations = 0
         self._K0 = np.ascontiguousarray(-np.linalg.solve(qp.H, qp.F))
         self._GT = np.ascontiguousarray((qp.A @ self._K0 + qp.L).T)
-        self._F = np.ascontiguousarray(qp.F, dtype=float)
-        self._L = np.ascontiguousarray(qp.L, dtype=float)
+        self._FT, self._LT = np.ascontiguousarray(qp.F.T, float), np.ascontiguousarray(qp.L.T, float)
         self._U0 = np.empty(qp.n_U)
         self._rows = np.empty(qp.A.shape[0])
         self._f = np.empty(qp.n_U)
@@ -222,7 +209,8 @@ class OnlineQP:
 
     def solve_qp(self, theta: np.ndarray) -> np.ndarray:
         """The QP solved by DAQP (warm-started), without the interior shortcut."""
-        kernel.qp_vectors(self._F, self._L, self._lo0, self._hi0, theta, self._f, self._blower, self._bupper)
+        kernel.qp_vectors(self._FT, self._LT, self._lo0, self._hi0, theta, self._f, self._blower,
+                          self._bupper)
         self._model.update(f=self._f, bupper=self._bupper, blower=self._blower)
         U, _, flag, info = self._model.solve()
         if flag < 1:

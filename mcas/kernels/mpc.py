@@ -1,5 +1,9 @@
-"""The linear MPC's compiled arithmetic (thesis 4.6): the condensed prediction, the held-input
-transitions, the interior shortcut, and the MPC loop between QP solves.
+"""The linear MPC's compiled arithmetic (thesis 4.6): the condensed prediction, its stacked signals
+and their least-squares terms, the held-input transitions, the interior shortcut, and the MPC loop
+between QP solves.
+
+Products are summed in the index order of the contraction, each output entry on its own (the
+loops over the contiguous output index vectorise); zero factors are skipped (exact: they add 0).
 
 ``segment`` runs MPC steps j0, j0+1, … while the unconstrained minimiser U₀ = K0·θ lies strictly
 inside every bound (``interior_solution``), and returns the first step that needs the QP solver
@@ -19,6 +23,16 @@ from mcas.kernels import compiled
 
 
 @compiled
+def _add_product(out, a, X):
+    """out[c] += Σ_k a[k]·X[k, c] (whole vectors and matrices: no views are made)."""
+    for k in range(a.size):
+        ak = a[k]
+        if ak != 0.0:
+            for c in range(out.size):
+                out[c] += ak * X[k, c]
+
+
+@compiled
 def condense(A, B, N, Nc, n_theta):
     """The condensed prediction x_i = Xu[i]·U + Xt[i]·θ, u_i = Uu[i]·U (i = 0..N) of
     x_{i+1} = A x_i + B u_i with u_i = u_{Nc−1} for i ≥ Nc and x_0 = θ[:n]; returns (Xu, Xt, Uu)."""
@@ -34,21 +48,69 @@ def condense(A, B, N, Nc, n_theta):
     for r in range(n):
         Xt[0, r, r] = 1.0
     for i in range(N):
+        j = min(i, Nc - 1)
         for r in range(n):
-            for c in range(nU):
-                acc = 0.0
-                for k in range(n):
-                    acc += A[r, k] * Xu[i, k, c]
-                acc2 = 0.0
-                for k in range(m):
-                    acc2 += B[r, k] * Uu[i, k, c]
-                Xu[i + 1, r, c] = acc + acc2
-            for c in range(n):
-                acc = 0.0
-                for k in range(n):
-                    acc += A[r, k] * Xt[i, k, c]
-                Xt[i + 1, r, c] = acc
+            for k in range(n):
+                a = A[r, k]
+                if a != 0.0:
+                    for c in range(nU):
+                        Xu[i + 1, r, c] += a * Xu[i, k, c]
+                    for c in range(n):
+                        Xt[i + 1, r, c] += a * Xt[i, k, c]
+            for k in range(m):      # B·Uu[i]: input k is column j·m + k of U
+                Xu[i + 1, r, j * m + k] += B[r, k]
     return Xu, Xt, Uu
+
+
+@compiled
+def stacked_signal(Xu, Xt, Uu, steps, Cx, Du, Et):
+    """(M, L) of s_i = Cx·x_i + Du·u_i + Et·θ at i = steps[s], blocks (len(steps), rows, ·): M[s] =
+    Cx·Xu[i] + Du·Uu[i], L[s] = Cx·Xt[i] + Et.  An absent term is a matrix with no columns."""
+    S, rows = steps.size, Cx.shape[0]
+    nU, nth = Xu.shape[2], Xt.shape[2]
+    M = np.zeros((S, rows, nU))
+    L = np.zeros((S, rows, nth))
+    for s in range(S):
+        i = steps[s]
+        for r in range(rows):
+            for k in range(Cx.shape[1]):
+                a = Cx[r, k]
+                if a != 0.0:
+                    for c in range(nU):
+                        M[s, r, c] += a * Xu[i, k, c]
+                    for c in range(nth):
+                        L[s, r, c] += a * Xt[i, k, c]
+            for k in range(Du.shape[1]):    # Du·Uu[i]: Uu[i] selects one column of U per input
+                for c in range(nU):
+                    if Uu[i, k, c] != 0.0:
+                        M[s, r, c] += Du[r, k]
+            for c in range(Et.shape[1]):
+                L[s, r, c] += Et[r, c]
+    return M, L
+
+
+@compiled
+def add_gram(M, L, w, H, F):
+    """H += 2·Mᵀ·diag(w)·M and F += 2·Mᵀ·diag(w)·L (a weighted least-squares term's Hessian and
+    linear-term matrix), each entry summed over the rows in order."""
+    rows, nU = M.shape
+    nth = L.shape[1]
+    h = np.zeros((nU, nU))
+    f = np.zeros((nU, nth))
+    for r in range(rows):
+        wr = w[r]
+        for a in range(nU):
+            ma = M[r, a]
+            if ma != 0.0:
+                for b in range(nU):
+                    h[a, b] += ma * (wr * M[r, b])
+                for b in range(nth):
+                    f[a, b] += ma * (wr * L[r, b])
+    for a in range(nU):
+        for b in range(nU):
+            H[a, b] += 2.0 * h[a, b]
+        for b in range(nth):
+            F[a, b] += 2.0 * f[a, b]
 
 
 @compiled
@@ -62,16 +124,15 @@ def held_powers(Phi1, Gam1, count):
         Phi[0, r, r] = 1.0
     for m in range(1, count):
         for r in range(n):
-            for c in range(n):
-                acc = 0.0
-                for k in range(n):
-                    acc += Phi1[r, k] * Phi[m - 1, k, c]
-                Phi[m, r, c] = acc
+            for k in range(n):
+                a = Phi1[r, k]
+                if a != 0.0:
+                    for c in range(n):
+                        Phi[m, r, c] += a * Phi[m - 1, k, c]
+                    for c in range(nu):
+                        Gam[m, r, c] += a * Gam[m - 1, k, c]
             for c in range(nu):
-                acc = 0.0
-                for k in range(n):
-                    acc += Phi1[r, k] * Gam[m - 1, k, c]
-                Gam[m, r, c] = acc + Gam1[r, c]
+                Gam[m, r, c] += Gam1[r, c]
     return Phi, Gam
 
 
@@ -85,34 +146,25 @@ def interior_solution(K0, GT, lo, hi, theta, margin, U, s):
         for j in range(nth):
             acc += K0[i, j] * theta[j]
         U[i] = acc
-    rows = GT.shape[1]
-    for r in range(rows):
-        s[r] = GT[0, r] * theta[0]
-    for j in range(1, nth):
-        t = theta[j]
-        for r in range(rows):
-            s[r] += GT[j, r] * t
-    for r in range(rows):
+    s[:] = 0.0
+    _add_product(s, theta, GT)
+    for r in range(s.size):
         if not (lo[r] + margin < s[r] < hi[r] - margin):
             return False
     return True
 
 
 @compiled
-def qp_vectors(F, L, lo, hi, theta, f, blower, bupper):
-    """The QP's data at θ: f = F·θ and the bounds lo − L·θ, hi − L·θ."""
-    nth = theta.size
-    for i in range(F.shape[0]):
-        acc = 0.0
-        for j in range(nth):
-            acc += F[i, j] * theta[j]
-        f[i] = acc
-    for r in range(L.shape[0]):
-        acc = 0.0
-        for j in range(nth):
-            acc += L[r, j] * theta[j]
-        blower[r] = lo[r] - acc
-        bupper[r] = hi[r] - acc
+def qp_vectors(FT, LT, lo, hi, theta, f, blower, bupper):
+    """The QP's data at θ: f = F·θ and the bounds lo − L·θ, hi − L·θ (``FT``, ``LT`` = Fᵀ, Lᵀ)."""
+    f[:] = 0.0
+    _add_product(f, theta, FT)
+    blower[:] = 0.0
+    _add_product(blower, theta, LT)
+    for r in range(lo.size):
+        shift = blower[r]
+        blower[r] = lo[r] - shift
+        bupper[r] = hi[r] - shift
 
 
 @compiled
@@ -161,15 +213,24 @@ def zoh_trajectory(Phi, Gam, xs, us, ratio, n):
     """The exact ZOH trajectory on the track grid: x(k) = Φ[m]·x_j + Γ[m]·u_j, j = k // ratio,
     m = k % ratio (k < n), the state and input of MPC step j held over its ``ratio`` samples."""
     nx, nu = Phi.shape[1], Gam.shape[2]
-    out = np.empty((n, nx))
+    PhiT = np.empty((ratio, nx, nx))
+    GamT = np.empty((ratio, nu, nx))
+    for m in range(ratio):
+        PhiT[m] = Phi[m].T
+        GamT[m] = Gam[m].T
+    out = np.zeros((n, nx))
+    g = np.empty(nx)
     for k in range(n):
         j, m = k // ratio, k % ratio
+        for c in range(nx):
+            a = xs[j, c]
+            for i in range(nx):
+                out[k, i] += a * PhiT[m, c, i]
+        g[:] = 0.0
+        for c in range(nu):
+            a = us[j, c]
+            for i in range(nx):
+                g[i] += a * GamT[m, c, i]
         for i in range(nx):
-            acc = 0.0
-            for c in range(nx):
-                acc += Phi[m, i, c] * xs[j, c]
-            acc2 = 0.0
-            for c in range(nu):
-                acc2 += Gam[m, i, c] * us[j, c]
-            out[k, i] = acc + acc2
+            out[k, i] += g[i]
     return out
