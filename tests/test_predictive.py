@@ -190,6 +190,61 @@ def test_mpc_bad_parameters_name_the_field(s_curve):
         mpc.run(scale(s_curve, 0.4), mpc.MPCParams(T_mpc=0.03))
 
 
+def test_mpc_held_transitions_are_the_zoh_over_m_samples():
+    from mcas.blocks.lq_tracking import discretise_zoh
+
+    p = mpc.MPCParams()
+    A, B, _ = mpc.model(p)
+    _, Phi, Gam = mpc.build_qp(p, 0.0125)
+    assert Phi.shape == (11, 8, 8) and Gam.shape == (11, 8, 2)
+    for m in range(11):
+        Ad, Bd = discretise_zoh(A, B, m * 0.0125)
+        assert np.allclose(Phi[m], Ad, rtol=0, atol=1e-13) and np.allclose(Gam[m], Bd, rtol=0, atol=1e-13)
+
+
+def test_condensed_prediction_and_qp_terms_equal_the_numpy_products():
+    from mcas.blocks.linear_mpc import ParametricQP, Prediction
+
+    rng = np.random.default_rng(3)
+    A, B = rng.normal(size=(5, 5)) * 0.4, rng.normal(size=(5, 2))
+    A[1, 3] = 0.0
+    N, Nc = 6, 3
+    pred = Prediction.build(A, B, N, Nc, n_extra=2)
+    Xu, Xt = np.zeros((5, 6)), np.hstack([np.eye(5), np.zeros((5, 2))])
+    for i in range(N):
+        assert np.allclose(pred.Xu[i], Xu, atol=1e-14) and np.allclose(pred.Xt[i], Xt, atol=1e-14)
+        Xu, Xt = A @ Xu + B @ pred.Uu[i], A @ Xt
+    Cx, Du, Et = rng.normal(size=(3, 5)), rng.normal(size=(3, 2)), rng.normal(size=(3, 7))
+    M, L = pred.signal(range(1, N), Cx=Cx, Du=Du, Et=Et)
+    for s, i in enumerate(range(1, N)):
+        assert np.allclose(M[3 * s:3 * s + 3], Cx @ pred.Xu[i] + Du @ pred.Uu[i], atol=1e-14)
+        assert np.allclose(L[3 * s:3 * s + 3], Cx @ pred.Xt[i] + Et, atol=1e-14)
+    Mn, Ln = pred.signal([N], Cx=Cx)
+    assert np.allclose(Mn, Cx @ pred.Xu[N], atol=1e-14) and np.allclose(Ln, Cx @ pred.Xt[N], atol=1e-14)
+    with pytest.raises(ValueError, match="beyond the horizon"):
+        pred.signal([N], Du=Du)
+    with pytest.raises(ValueError, match="steps must lie in"):
+        pred.signal([N + 1], Cx=Cx)
+    w = rng.uniform(0.5, 2.0, size=M.shape[0])
+    Mi, Li = pred.input_increments(slice(5, 7))
+    qp = ParametricQP.from_terms([(M, L, w), (Mi, Li, 0.3)], [(M, L, -1.0, 1.0), (Mi, Li, -w[:6], w[:6])])
+    H = 2 * M.T @ (w[:, None] * M) + 2 * 0.3 * Mi.T @ Mi
+    F = 2 * M.T @ (w[:, None] * L) + 2 * 0.3 * Mi.T @ Li
+    assert np.allclose(qp.H, H, atol=1e-13) and np.allclose(qp.F, F, atol=1e-13)
+    assert np.array_equal(qp.A, np.vstack([M, Mi])) and np.array_equal(qp.L, np.vstack([L, Li]))
+    assert np.array_equal(qp.hi, np.concatenate([np.ones(M.shape[0]), w[:6]]))
+    assert np.array_equal(qp.lo, -qp.hi)
+
+
+def test_mpc_sensed_reference_is_the_otolith_filter_kept_read_only(s_curve):
+    target = scale(s_curve, 0.4)
+    f_hat_V = mpc.sensed_reference(target.f_y, target.Ts)
+    assert np.array_equal(f_hat_V, mpc.reference_otolith(target.Ts).run(target.f_y[:, None])[:, 0])
+    assert mpc.sensed_reference(target.f_y.copy(), target.Ts) is f_hat_V and not f_hat_V.flags.writeable
+    other = mpc.sensed_reference(0.5 * target.f_y, target.Ts)
+    assert np.allclose(other, 0.5 * f_hat_V, atol=1e-12) and other is not f_hat_V
+
+
 # ---------------------------------------------------------------- criteria
 @pytest.mark.parametrize("spec", [fk.SPEC, mpc.SPEC], ids=lambda s: s.name)
 def test_default_preset_is_well_tuned_at_k_04(s_curve, spec):

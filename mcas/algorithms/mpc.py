@@ -172,6 +172,26 @@ def reference_otolith(Ts: float) -> DiscreteStateSpace:
     return DiscreteStateSpace.from_continuous(control.ss(tf), Ts)
 
 
+_SENSED_REFERENCE: dict[tuple[float, bytes], np.ndarray] = {}
+SENSED_REFERENCE_RIDES = 8
+"""Rides whose f̂_V ``sensed_reference`` keeps (a tuning study evaluates one ride many times)."""
+
+
+def sensed_reference(f_y: np.ndarray, Ts: float) -> np.ndarray:
+    """f̂_V of ``reference_otolith`` over the ride (read-only).  No parameter of MPC* enters it:
+    kept for the last ``SENSED_REFERENCE_RIDES`` rides, keyed by the samples themselves."""
+    f_y = np.ascontiguousarray(f_y, dtype=float)
+    key = (Ts, f_y.tobytes())
+    out = _SENSED_REFERENCE.get(key)
+    if out is None:
+        out = np.ascontiguousarray(reference_otolith(Ts).run(f_y[:, None])[:, 0])
+        out.flags.writeable = False
+        if len(_SENSED_REFERENCE) >= SENSED_REFERENCE_RIDES:
+            del _SENSED_REFERENCE[next(iter(_SENSED_REFERENCE))]
+        _SENSED_REFERENCE[key] = out
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class _Design:
     qp: ParametricQP
@@ -210,7 +230,7 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
     """Whole track: one warm-started QP per MPC step, exact ZOH trajectory on the track grid."""
     d = _Design.make(p, target.Ts)
     ctrl = OnlineQP(d.qp)
-    f_hat_V = np.ascontiguousarray(d.ref.run(target.f_y[:, None])[:, 0])
+    f_hat_V = sensed_reference(target.f_y, target.Ts)
     n = f_hat_V.size
     J = -(-n // d.ratio)
     xs = np.zeros((J, 8))
@@ -224,13 +244,13 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
         u[:] = ctrl.solve_qp(theta)[:2]  # a bound is near: the QP (DAQP)
         j = kernel.segment(j, J, True, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
     xf = kernel.zoh_trajectory(np.ascontiguousarray(d.Phi), np.ascontiguousarray(d.Gam), xs, us, d.ratio, n)
-    j = np.arange(n) // d.ratio
+    u1, u2 = np.repeat(us.T, d.ratio, axis=1)[:, :n]      # the held inputs on the track grid
     a, phi, phi_dot, S, v = _outputs(xf)
     oto_G = vestibular_model(VESTIBULAR).otolith.G_O
     return MCAOutput(t=target.t, a_Sy=a, phi=phi, phi_dot=phi_dot, S_y=S, v_y=v,
                      internals={"f_hat_S": xf[:, 0] + oto_G * xf[:, 1], "f_hat_V": f_hat_V,
-                                "omega_hat_S": xf[:, 6], "u1": us[j, 0], "u2": us[j, 1],
-                                "omega_dot": p.c1 * (us[j, 0] - xf[:, 2])},
+                                "omega_hat_S": xf[:, 6], "u1": u1, "u2": u2,
+                                "omega_dot": p.c1 * (u1 - xf[:, 2])},
                      assumptions=ASSUMPTIONS)
 
 

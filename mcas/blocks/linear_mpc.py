@@ -98,7 +98,8 @@ class Prediction:
         """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ."""
         idx = list(steps)
         if idx and (min(idx) < 0 or max(idx) > self.N):
-            raise ValueError(f"Prediction.signal: steps in 0..N={self.N}, got {min(idx)}..{max(idx)}")
+            raise ValueError(f"Prediction.signal: steps must lie in 0..N={self.N}, "
+                             f"got {min(idx)}..{max(idx)}")
         if Du is not None and idx and max(idx) >= self.N:
             raise ValueError(f"Prediction.signal: no input u_{max(idx)} beyond the horizon N={self.N}")
         rows = next(a.shape[0] for a in (Cx, Du, Et) if a is not None)

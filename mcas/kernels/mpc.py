@@ -211,26 +211,35 @@ def segment(j0, J, resume, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, GT
 @compiled
 def zoh_trajectory(Phi, Gam, xs, us, ratio, n):
     """The exact ZOH trajectory on the track grid: x(k) = Φ[m]·x_j + Γ[m]·u_j, j = k // ratio,
-    m = k % ratio (k < n), the state and input of MPC step j held over its ``ratio`` samples."""
+    m = k % ratio (k < n), the state and input of MPC step j held over its ``ratio`` samples.
+
+    The ``ratio`` samples of step j are one block of ratio·nx values, P·x_j + Q·u_j with
+    P[c, m·nx + i] = Φ[m, i, c] (Q likewise from Γ): long contiguous loops."""
     nx, nu = Phi.shape[1], Gam.shape[2]
-    PhiT = np.empty((ratio, nx, nx))
-    GamT = np.empty((ratio, nu, nx))
+    w = ratio * nx
+    P = np.empty((nx, w))
+    Q = np.empty((nu, w))
     for m in range(ratio):
-        PhiT[m] = Phi[m].T
-        GamT[m] = Gam[m].T
-    out = np.zeros((n, nx))
-    g = np.empty(nx)
-    for k in range(n):
-        j, m = k // ratio, k % ratio
+        for i in range(nx):
+            for c in range(nx):
+                P[c, m * nx + i] = Phi[m, i, c]
+            for c in range(nu):
+                Q[c, m * nx + i] = Gam[m, i, c]
+    out = np.zeros(n * nx)
+    g = np.empty(w)
+    for j in range(xs.shape[0]):
+        base = j * w
+        size = min(w, n * nx - base)
         for c in range(nx):
             a = xs[j, c]
-            for i in range(nx):
-                out[k, i] += a * PhiT[m, c, i]
-        g[:] = 0.0
+            for t in range(size):
+                out[base + t] += a * P[c, t]
+        for t in range(size):
+            g[t] = 0.0
         for c in range(nu):
             a = us[j, c]
-            for i in range(nx):
-                g[i] += a * GamT[m, c, i]
-        for i in range(nx):
-            out[k, i] += g[i]
-    return out
+            for t in range(size):
+                g[t] += a * Q[c, t]
+        for t in range(size):
+            out[base + t] += g[t]
+    return out.reshape(n, nx)
