@@ -238,10 +238,10 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
     x, u = np.zeros(8), np.zeros(2)
     theta = np.zeros(11)
     loop = (np.ascontiguousarray(d.Ad), np.ascontiguousarray(d.Bd), *ctrl.interior_data, INTERIOR_MARGIN,
-            np.empty(d.qp.n_U), xs, us)
+            np.empty(d.qp.n_U), *ctrl.qp_buffers, xs, us)
     j = kernel.segment(0, J, False, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
     while j < J:
-        u[:] = ctrl.solve_qp(theta)[:2]  # a bound is near: the QP (DAQP)
+        u[:] = ctrl.solve_loaded(theta)[:2]  # a bound is near: the QP (DAQP)
         j = kernel.segment(j, J, True, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
     xf = kernel.zoh_trajectory(np.ascontiguousarray(d.Phi), np.ascontiguousarray(d.Gam), xs, us, d.ratio, n)
     u1, u2 = np.repeat(us.T, d.ratio, axis=1)[:, :n]      # the held inputs on the track grid

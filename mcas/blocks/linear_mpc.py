@@ -208,10 +208,20 @@ class OnlineQP:
         """(K0, Gᵀ, lo, hi) of the interior check (G = A·K0 + L), for compiled loops that run it."""
         return self._K0, self._GT, self._lo0, self._hi0
 
+    @property
+    def qp_buffers(self) -> tuple[np.ndarray, ...]:
+        """(Fᵀ, Lᵀ, f, blower, bupper): a compiled loop puts the QP's data at θ into the last three
+        (``mcas.kernels.mpc.qp_vectors``) and calls ``solve_loaded``."""
+        return self._FT, self._LT, self._f, self._blower, self._bupper
+
     def solve_qp(self, theta: np.ndarray) -> np.ndarray:
         """The QP solved by DAQP (warm-started), without the interior shortcut."""
         kernel.qp_vectors(self._FT, self._LT, self._lo0, self._hi0, theta, self._f, self._blower,
                           self._bupper)
+        return self.solve_loaded(theta)
+
+    def solve_loaded(self, theta: np.ndarray) -> np.ndarray:
+        """The QP at θ whose data are already in ``qp_buffers``, solved by DAQP (warm-started)."""
         self._model.update(f=self._f, bupper=self._bupper, blower=self._blower)
         U, _, flag, info = self._model.solve()
         if flag < 1:

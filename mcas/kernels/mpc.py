@@ -7,8 +7,9 @@ loops over the contiguous output index vectorise); zero factors are skipped (exa
 
 ``segment`` runs MPC steps j0, j0+1, … while the unconstrained minimiser U₀ = K0·θ lies strictly
 inside every bound (``interior_solution``), and returns the first step that needs the QP solver
-(its θ left in ``theta``) or J when the ride is done.  The caller solves that QP (DAQP), puts
-its input into ``u`` and resumes ``segment`` at that step with ``resume`` set.
+(its θ left in ``theta``, the QP's data in the solver's buffers) or J when the ride is done.  The
+caller solves that QP (DAQP), puts its input into ``u`` and resumes ``segment`` at that step with
+``resume`` set.
 
 θ layout: θ[:nx] = x (the recorded state), θ[nx] = the reference sample f_ref[j·ratio], then
 the previous input u when ``with_u`` (MPC*).  The model step is x' = Ad·θ[:nd] + Bd·u
@@ -185,9 +186,11 @@ def advance(theta, u, Ad, Bd, nx, j, xs, us, x_next):
 
 
 @compiled
-def segment(j0, J, resume, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, GT, lo, hi, margin, U, xs, us):
+def segment(j0, J, resume, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, GT, lo, hi, margin, U,
+            FT, LT, f, blower, bupper, xs, us):
     """MPC steps from j0 while no bound is near (state ``x`` and input ``u`` updated in place);
-    with ``resume`` step j0 takes the input already in ``u`` (the QP's) and θ as left."""
+    with ``resume`` step j0 takes the input already in ``u`` (the QP's) and θ as left.  At the step
+    returned (< J) the QP's data at θ are left in f, blower, bupper (``qp_vectors``)."""
     x_next = np.empty(Ad.shape[0])
     s = np.empty(GT.shape[1])
     for j in range(j0, J):
@@ -199,6 +202,7 @@ def segment(j0, J, resume, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, GT
                 for i in range(u.size):
                     theta[nx + 1 + i] = u[i]
             if not interior_solution(K0, GT, lo, hi, theta, margin, U, s):
+                qp_vectors(FT, LT, lo, hi, theta, f, blower, bupper)
                 return j
             for i in range(u.size):
                 u[i] = U[i]
