@@ -198,7 +198,7 @@ def run(target: Target, p: ExMPCFKParams) -> MCAOutput:
     if isinstance(ctrl, OnlineQP):
         u, theta = np.zeros(2), np.zeros(5)
         loop = (np.ascontiguousarray(A), np.ascontiguousarray(B), *ctrl.interior_data, INTERIOR_MARGIN,
-                np.empty(ctrl.qp.n_U), *ctrl.qp_buffers, xs, us)
+                np.empty(ctrl.qp.n_U), *ctrl.held_law, *ctrl.qp_buffers, xs, us)
         f_ref = np.ascontiguousarray(f_y, dtype=float)
         j = kernel.segment(0, J, False, ratio, f_ref, x, u, theta, 4, False, *loop)
         while j < J:

@@ -238,7 +238,7 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
     x, u = np.zeros(8), np.zeros(2)
     theta = np.zeros(11)
     loop = (np.ascontiguousarray(d.Ad), np.ascontiguousarray(d.Bd), *ctrl.interior_data, INTERIOR_MARGIN,
-            np.empty(d.qp.n_U), *ctrl.qp_buffers, xs, us)
+            np.empty(d.qp.n_U), *ctrl.held_law, *ctrl.qp_buffers, xs, us)
     j = kernel.segment(0, J, False, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
     while j < J:
         u[:] = ctrl.solve_loaded(theta)[:2]  # a bound is near: the QP (DAQP)

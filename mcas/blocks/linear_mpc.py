@@ -16,7 +16,10 @@ each control step only updates the linear term F θ and the bounds.
   previous active set; chosen by measurement, see ``benchmarks/predictive.py``).  When the
   unconstrained minimiser U₀ = −H⁻¹Fθ lies strictly inside every bound (by ``INTERIOR_MARGIN``)
   it is the QP's unique solution and is returned without calling DAQP (a compiled check,
-  ``interior_solution``: most steps of a ride, and 1e-15 from DAQP's answer there).
+  ``interior_solution``: most steps of a ride, and 1e-15 from DAQP's answer there).  Likewise
+  when the active set of the last DAQP solve still satisfies the KKT conditions by that margin
+  (multipliers of the right sign, every other row strictly inside): its equality-constrained
+  minimiser is the solution DAQP, warm-started from that set, would return (``held_active_set``).
 * ``ExplicitQP`` is the exact piecewise-affine solution U*(θ) = K_r θ + k_r on critical regions
   E_r θ ≤ f_r, built offline by ppopt's combinatorial multiparametric QP algorithm, evaluated
   by point location (all region inequalities in one matrix product).
@@ -190,16 +193,25 @@ class OnlineQP:
         self._FT, self._LT = np.ascontiguousarray(qp.F.T, float), np.ascontiguousarray(qp.L.T, float)
         self._U0 = np.empty(qp.n_U)
         self._rows = np.empty(qp.A.shape[0])
+        rows, nU = qp.A.shape
+        self._Hinv, self._A = np.linalg.inv(qp.H), np.ascontiguousarray(qp.A, float)
+        index = np.int64
+        self._law = (np.zeros(1, index), np.zeros(nU, index), np.zeros(rows, index), np.zeros((nU, nU)),
+                     np.zeros((nU, nU)), np.zeros((nU, rows)))
+        self._d = np.empty(nU)
         self._f = np.empty(qp.n_U)
         self._blower, self._bupper = np.empty(qp.A.shape[0]), np.empty(qp.A.shape[0])
 
     def reset(self) -> None:
         self._model.update(sense=np.zeros(self.qp.A.shape[0], dtype=np.intc))
+        self._law[0][0] = 0
 
     def solve(self, theta: np.ndarray) -> np.ndarray:
         theta = np.ascontiguousarray(theta, dtype=float)
-        if interior_solution(self._K0, self._GT, self._lo0, self._hi0, theta, INTERIOR_MARGIN, self._U0,
-                             self._rows):
+        if (interior_solution(self._K0, self._GT, self._lo0, self._hi0, theta, INTERIOR_MARGIN, self._U0,
+                              self._rows)
+                or kernel.held_active_set(self._law[0][0], *self._law[1:], self._lo0, self._hi0, self._rows,
+                                          INTERIOR_MARGIN, self._U0, self._d)):
             return self._U0.copy()
         return self.solve_qp(theta)
 
@@ -207,6 +219,11 @@ class OnlineQP:
     def interior_data(self) -> tuple[np.ndarray, ...]:
         """(K0, Gᵀ, lo, hi) of the interior check (G = A·K0 + L), for compiled loops that run it."""
         return self._K0, self._GT, self._lo0, self._hi0
+
+    @property
+    def held_law(self) -> tuple[np.ndarray, ...]:
+        """(|S| as a 1-array, S, mask, W⁻¹, Z, Pᵀ) of the last QP's active set (``held_active_set``)."""
+        return self._law
 
     @property
     def qp_buffers(self) -> tuple[np.ndarray, ...]:
@@ -227,6 +244,7 @@ class OnlineQP:
         if flag < 1:
             raise QPInfeasibleError(f"MPC QP not solved (DAQP exit flag {flag}) at θ = {np.round(theta, 6)}")
         self.iterations += info["iterations"]
+        self._law[0][0] = kernel.active_law(self._Hinv, self._A, info["lam"], *self._law[1:])
         return U
 
 

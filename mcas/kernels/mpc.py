@@ -6,7 +6,8 @@ Products are summed in the index order of the contraction, each output entry on 
 loops over the contiguous output index vectorise); zero factors are skipped (exact: they add 0).
 
 ``segment`` runs MPC steps j0, j0+1, … while the unconstrained minimiser U₀ = K0·θ lies strictly
-inside every bound (``interior_solution``), and returns the first step that needs the QP solver
+inside every bound (``interior_solution``) or the last QP's active set still gives the solution
+(``held_active_set``), and returns the first step that needs the QP solver
 (its θ left in ``theta``, the QP's data in the solver's buffers) or J when the ride is done.  The
 caller solves that QP (DAQP), puts its input into ``u`` and resumes ``segment`` at that step with
 ``resume`` set.
@@ -156,6 +157,109 @@ def interior_solution(K0, GT, lo, hi, theta, margin, U, s):
 
 
 @compiled
+def active_law(Hinv, A, lam, S, mask, Winv, Z, PT):
+    """The law of the QP's active set, kept for the next steps: the rows S with a multiplier
+    (``lam`` from DAQP, > 0 at the upper bound: ``mask`` = +1, < 0 at the lower: −1), W = A_S·H⁻¹·A_Sᵀ
+    inverted into ``Winv``, Z = H⁻¹·A_Sᵀ·W⁻¹ and Pᵀ = (A·Z)ᵀ.  Returns |S|, 0 when there is none
+    or W is singular (linearly dependent active rows)."""
+    rows, nU = A.shape
+    nS = 0
+    for r in range(rows):
+        mask[r] = 0
+    for r in range(rows):
+        if lam[r] != 0.0:
+            if nS == nU:
+                mask[:] = 0
+                return 0
+            S[nS] = r
+            mask[r] = 1 if lam[r] > 0.0 else -1
+            nS += 1
+    if nS == 0:
+        return 0
+    HA = np.zeros((nU, nS))                 # H⁻¹·A_Sᵀ
+    for a in range(nU):
+        for i in range(nS):
+            for b in range(nU):
+                HA[a, i] += Hinv[a, b] * A[S[i], b]
+    W = np.zeros((nS, 2 * nS))              # [W | I] → [I | W⁻¹] (Gauss-Jordan, partial pivoting)
+    for i in range(nS):
+        for k in range(nS):
+            for b in range(nU):
+                W[i, k] += A[S[i], b] * HA[b, k]
+        W[i, nS + i] = 1.0
+    scale = 0.0
+    for i in range(nS):
+        scale = max(scale, abs(W[i, i]))
+    for c in range(nS):
+        piv = c
+        for i in range(c + 1, nS):
+            if abs(W[i, c]) > abs(W[piv, c]):
+                piv = i
+        if not abs(W[piv, c]) > 1e-12 * scale:
+            mask[:] = 0
+            return 0
+        for k in range(2 * nS):
+            W[c, k], W[piv, k] = W[piv, k], W[c, k]
+        inv = 1.0 / W[c, c]
+        for k in range(2 * nS):
+            W[c, k] *= inv
+        for i in range(nS):
+            if i != c and W[i, c] != 0.0:
+                w = W[i, c]
+                for k in range(2 * nS):
+                    W[i, k] -= w * W[c, k]
+    for i in range(nS):
+        for k in range(nS):
+            Winv[i, k] = W[i, nS + k]
+    for a in range(nU):
+        for k in range(nS):
+            acc = 0.0
+            for i in range(nS):
+                acc += HA[a, i] * Winv[i, k]
+            Z[a, k] = acc
+    for k in range(nS):
+        for r in range(rows):
+            acc = 0.0
+            for a in range(nU):
+                acc += A[r, a] * Z[a, k]
+            PT[k, r] = acc
+    return nS
+
+
+@compiled
+def held_active_set(nS, S, mask, Winv, Z, PT, lo, hi, t, margin, U, d):
+    """The QP's solution when the active set S of ``active_law`` still holds at θ (``t`` = G·θ and
+    ``U`` = U₀ from ``interior_solution``): the equality-constrained minimiser U = U₀ − Z·d with
+    d = G_S·θ − b_S, provided every multiplier λ = W⁻¹·d keeps its sign by ``margin`` and every
+    other row is strictly inside its bounds (the KKT conditions: then it is the unique solution).
+    U is updated only when True."""
+    if nS == 0:
+        return False
+    for i in range(nS):
+        r = S[i]
+        d[i] = t[r] - (hi[r] if mask[r] > 0 else lo[r])
+    for i in range(nS):
+        lam = 0.0
+        for k in range(nS):
+            lam += Winv[i, k] * d[k]
+        if not (mask[S[i]] * lam > margin):
+            return False
+    for r in range(t.size):
+        if mask[r] == 0:
+            v = t[r]
+            for i in range(nS):
+                v -= PT[i, r] * d[i]
+            if not (lo[r] + margin < v < hi[r] - margin):
+                return False
+    for a in range(U.size):
+        acc = 0.0
+        for i in range(nS):
+            acc += Z[a, i] * d[i]
+        U[a] -= acc
+    return True
+
+
+@compiled
 def qp_vectors(FT, LT, lo, hi, theta, f, blower, bupper):
     """The QP's data at θ: f = F·θ and the bounds lo − L·θ, hi − L·θ (``FT``, ``LT`` = Fᵀ, Lᵀ)."""
     f[:] = 0.0
@@ -187,12 +291,14 @@ def advance(theta, u, Ad, Bd, nx, j, xs, us, x_next):
 
 @compiled
 def segment(j0, J, resume, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, GT, lo, hi, margin, U,
-            FT, LT, f, blower, bupper, xs, us):
-    """MPC steps from j0 while no bound is near (state ``x`` and input ``u`` updated in place);
-    with ``resume`` step j0 takes the input already in ``u`` (the QP's) and θ as left.  At the step
-    returned (< J) the QP's data at θ are left in f, blower, bupper (``qp_vectors``)."""
+            nS, S, mask, Winv, Z, PT, FT, LT, f, blower, bupper, xs, us):
+    """MPC steps from j0 while no bound is near or the last QP's active set holds (``nS[0]`` rows,
+    ``held_active_set``; state ``x`` and input ``u`` updated in place); with ``resume`` step j0
+    takes the input already in ``u`` (the QP's) and θ as left.  At the step returned (< J) the
+    QP's data at θ are left in f, blower, bupper (``qp_vectors``)."""
     x_next = np.empty(Ad.shape[0])
     s = np.empty(GT.shape[1])
+    d = np.empty(U.size)
     for j in range(j0, J):
         if not (resume and j == j0):
             for i in range(nx):
@@ -201,7 +307,8 @@ def segment(j0, J, resume, ratio, f_ref, x, u, theta, nx, with_u, Ad, Bd, K0, GT
             if with_u:
                 for i in range(u.size):
                     theta[nx + 1 + i] = u[i]
-            if not interior_solution(K0, GT, lo, hi, theta, margin, U, s):
+            if not (interior_solution(K0, GT, lo, hi, theta, margin, U, s)
+                    or held_active_set(nS[0], S, mask, Winv, Z, PT, lo, hi, s, margin, U, d)):
                 qp_vectors(FT, LT, lo, hi, theta, f, blower, bupper)
                 return j
             for i in range(u.size):
