@@ -236,6 +236,26 @@ def test_condensed_prediction_and_qp_terms_equal_the_numpy_products():
     assert np.array_equal(qp.lo, -qp.hi)
 
 
+def test_online_qp_shortcuts_equal_a_cold_daqp_solve_along_a_path():
+    """Interior minimiser and the held active set (``held_active_set``) give DAQP's answer."""
+    from mcas.blocks.linear_mpc import INTERIOR_MARGIN, OnlineQP, interior_solution
+
+    qp = fk.build_qp(fk.ExMPCFKParams())
+    ctrl = OnlineQP(qp)
+    t = np.linspace(0.0, 6.0, 400)
+    thetas = np.stack([8.0 * np.sin(t), 2.5 * np.cos(t), 0.3 * np.sin(2 * t), 0.06 * np.cos(3 * t),
+                       4.0 * np.sin(0.5 * t)], axis=1)
+    held = 0
+    for th in thetas:
+        interior = interior_solution(*ctrl.interior_data, th, INTERIOR_MARGIN, np.empty(qp.n_U),
+                                     np.empty(qp.A.shape[0]))
+        before = ctrl.iterations
+        U = ctrl.solve(th)
+        held += not interior and ctrl.iterations == before
+        assert np.abs(U - OnlineQP(qp).solve_qp(th)).max() <= 1e-9
+    assert held >= 100          # most constrained steps of this path keep their active set
+
+
 def test_mpc_sensed_reference_is_the_otolith_filter_kept_read_only(s_curve):
     target = scale(s_curve, 0.4)
     f_hat_V = mpc.sensed_reference(target.f_y, target.Ts)
