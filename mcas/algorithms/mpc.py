@@ -29,6 +29,7 @@ samples too.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -173,6 +174,7 @@ def reference_otolith(Ts: float) -> DiscreteStateSpace:
 
 
 _SENSED_REFERENCE: dict[tuple[float, bytes], np.ndarray] = {}
+_SENSED_REFERENCE_LOCK = threading.Lock()
 SENSED_REFERENCE_RIDES = 8
 """Rides whose f̂_V ``sensed_reference`` keeps (a tuning study evaluates one ride many times)."""
 
@@ -186,9 +188,10 @@ def sensed_reference(f_y: np.ndarray, Ts: float) -> np.ndarray:
     if out is None:
         out = np.ascontiguousarray(reference_otolith(Ts).run(f_y[:, None])[:, 0])
         out.flags.writeable = False
-        if len(_SENSED_REFERENCE) >= SENSED_REFERENCE_RIDES:
-            del _SENSED_REFERENCE[next(iter(_SENSED_REFERENCE))]
-        _SENSED_REFERENCE[key] = out
+        with _SENSED_REFERENCE_LOCK:        # the service may simulate in threads
+            while len(_SENSED_REFERENCE) >= SENSED_REFERENCE_RIDES:
+                del _SENSED_REFERENCE[next(iter(_SENSED_REFERENCE))]
+            _SENSED_REFERENCE[key] = out
     return out
 
 
