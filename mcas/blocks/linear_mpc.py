@@ -188,19 +188,16 @@ class OnlineQP:
         if flag < 0:
             raise ValueError(f"OnlineQP: DAQP setup failed (exit flag {flag}); is H positive definite?")
         self.iterations = 0
+        rows, nU = qp.A.shape
+        self._A, self._Hinv = np.ascontiguousarray(qp.A, float), np.linalg.inv(qp.H)
         self._K0 = np.ascontiguousarray(-np.linalg.solve(qp.H, qp.F))
         self._GT = np.ascontiguousarray((qp.A @ self._K0 + qp.L).T)
         self._FT, self._LT = np.ascontiguousarray(qp.F.T, float), np.ascontiguousarray(qp.L.T, float)
-        self._U0 = np.empty(qp.n_U)
-        self._rows = np.empty(qp.A.shape[0])
-        rows, nU = qp.A.shape
-        self._Hinv, self._A = np.linalg.inv(qp.H), np.ascontiguousarray(qp.A, float)
+        self._U0, self._rows, self._d = np.empty(nU), np.empty(rows), np.empty(nU)     # scratch
+        self._f, self._blower, self._bupper = np.empty(nU), np.empty(rows), np.empty(rows)
         index = np.int64
         self._law = (np.zeros(1, index), np.zeros(nU, index), np.zeros(rows, index), np.zeros((nU, nU)),
                      np.zeros((nU, nU)), np.zeros((nU, rows)))
-        self._d = np.empty(nU)
-        self._f = np.empty(qp.n_U)
-        self._blower, self._bupper = np.empty(qp.A.shape[0]), np.empty(qp.A.shape[0])
 
     def reset(self) -> None:
         self._model.update(sense=np.zeros(self.qp.A.shape[0], dtype=np.intc))
@@ -232,7 +229,7 @@ class OnlineQP:
         return self._FT, self._LT, self._f, self._blower, self._bupper
 
     def solve_qp(self, theta: np.ndarray) -> np.ndarray:
-        """The QP solved by DAQP (warm-started), without the interior shortcut."""
+        """The QP solved by DAQP (warm-started), without the interior and held-active-set shortcuts."""
         kernel.qp_vectors(self._FT, self._LT, self._lo0, self._hi0, theta, self._f, self._blower,
                           self._bupper)
         return self.solve_loaded(theta)
