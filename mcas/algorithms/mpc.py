@@ -29,6 +29,7 @@ samples too.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -121,11 +122,16 @@ def horizons(p: MPCParams) -> tuple[int, int]:
     return Np, Nc
 
 
-def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
-    """QP in θ = [x (8), f̂_V ref, u_prev (2)]; returns (qp, A_d, B_d) at T_mpc."""
+def build_qp(p: MPCParams, Ts: float | None = None) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
+    """QP in θ = [x (8), f̂_V ref, u_prev (2)]; returns (qp, Φ, Γ): the ZOH transitions of the model
+    over m·Ts, m = 0..T_mpc/Ts, for the track sample time Ts (default T_mpc), the last one the
+    MPC's step A_d, B_d.  They are the powers of the one-sample pair e^{[[A, B], [0, 0]]·Ts}."""
     Np, Nc = horizons(p)
+    Ts = p.T_mpc if Ts is None else Ts
+    ratio = check_sample_time(p, Ts)
     A, B, C = model(p)
-    Ad, Bd = discretise_zoh(A, B, p.T_mpc)
+    Phi, Gam = kernel.held_powers(*discretise_zoh(A, B, Ts), ratio + 1)
+    Ad, Bd = Phi[ratio], Gam[ratio]
     pred = Prediction.build(Ad, Bd, Np, Nc, n_extra=3)
     ref = np.zeros((4, 11))
     ref[0, 8] = -1.0                                   # y1 − f̂_V
@@ -142,7 +148,7 @@ def build_qp(p: MPCParams) -> tuple[ParametricQP, np.ndarray, np.ndarray]:
             pred.signal(range(Nc), Cx=wd, Du=np.array([[p.c1, 0.0]])) + (-p.omega_dot_max, p.omega_dot_max),
             pred.input_increments(slice(9, 11)) + (-np.tile([p.du1_max, p.du2_max], Nc),
                                                    np.tile([p.du1_max, p.du2_max], Nc))]
-    return ParametricQP.from_terms(costs, cons), Ad, Bd
+    return ParametricQP.from_terms(costs, cons), Phi, Gam
 
 
 def check_sample_time(p: MPCParams, Ts: float) -> int:
@@ -167,24 +173,44 @@ def reference_otolith(Ts: float) -> DiscreteStateSpace:
     return DiscreteStateSpace.from_continuous(control.ss(tf), Ts)
 
 
+_SENSED_REFERENCE: dict[tuple[float, bytes], np.ndarray] = {}
+_SENSED_REFERENCE_LOCK = threading.Lock()
+SENSED_REFERENCE_RIDES = 8
+"""Rides whose f̂_V ``sensed_reference`` keeps (a tuning study evaluates one ride many times)."""
+
+
+def sensed_reference(f_y: np.ndarray, Ts: float) -> np.ndarray:
+    """f̂_V of ``reference_otolith`` over the ride (read-only).  No parameter of MPC* enters it:
+    kept for the last ``SENSED_REFERENCE_RIDES`` rides, keyed by the samples themselves."""
+    f_y = np.ascontiguousarray(f_y, dtype=float)
+    key = (Ts, f_y.tobytes())
+    out = _SENSED_REFERENCE.get(key)
+    if out is None:
+        out = np.ascontiguousarray(reference_otolith(Ts).run(f_y[:, None])[:, 0])
+        out.flags.writeable = False
+        with _SENSED_REFERENCE_LOCK:        # the service may simulate in threads
+            while len(_SENSED_REFERENCE) >= SENSED_REFERENCE_RIDES:
+                del _SENSED_REFERENCE[next(iter(_SENSED_REFERENCE))]
+            _SENSED_REFERENCE[key] = out
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class _Design:
     qp: ParametricQP
     Ad: np.ndarray
     Bd: np.ndarray
-    Phi: np.ndarray     # (ratio, 8, 8) ZOH transition over m·Ts
-    Gam: np.ndarray     # (ratio, 8, 2)
+    Phi: np.ndarray     # (ratio + 1, 8, 8) ZOH transition over m·Ts
+    Gam: np.ndarray     # (ratio + 1, 8, 2)
     ratio: int
     ref: DiscreteStateSpace
 
     @classmethod
     def make(cls, p: MPCParams, Ts: float) -> _Design:
         ratio = check_sample_time(p, Ts)
-        qp, Ad, Bd = build_qp(p)
-        A, B, _ = model(p)
-        pairs = [discretise_zoh(A, B, m * Ts) for m in range(ratio)]
-        return cls(qp=qp, Ad=Ad, Bd=Bd, Phi=np.stack([a for a, _ in pairs]),
-                   Gam=np.stack([b for _, b in pairs]), ratio=ratio, ref=reference_otolith(Ts))
+        qp, Phi, Gam = build_qp(p, Ts)
+        return cls(qp=qp, Ad=Phi[ratio], Bd=Gam[ratio], Phi=Phi, Gam=Gam, ratio=ratio,
+                   ref=reference_otolith(Ts))
 
 
 ASSUMPTIONS = (
@@ -207,7 +233,7 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
     """Whole track: one warm-started QP per MPC step, exact ZOH trajectory on the track grid."""
     d = _Design.make(p, target.Ts)
     ctrl = OnlineQP(d.qp)
-    f_hat_V = np.ascontiguousarray(d.ref.run(target.f_y[:, None])[:, 0])
+    f_hat_V = sensed_reference(target.f_y, target.Ts)
     n = f_hat_V.size
     J = -(-n // d.ratio)
     xs = np.zeros((J, 8))
@@ -215,20 +241,19 @@ def run(target: Target, p: MPCParams) -> MCAOutput:
     x, u = np.zeros(8), np.zeros(2)
     theta = np.zeros(11)
     loop = (np.ascontiguousarray(d.Ad), np.ascontiguousarray(d.Bd), *ctrl.interior_data, INTERIOR_MARGIN,
-            np.empty(d.qp.n_U), xs, us)
-    j = 0
-    while (j := kernel.segment(j, J, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)) < J:
-        u[:] = ctrl.solve_qp(theta)[:2]  # a bound is near: the QP (DAQP)
-        kernel.advance(theta, u, loop[0], loop[1], 8, j, xs, us, x)
-        j += 1
+            np.empty(d.qp.n_U), *ctrl.held_law, *ctrl.qp_buffers, xs, us)
+    j = kernel.segment(0, J, False, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
+    while j < J:
+        u[:] = ctrl.solve_loaded(theta)[:2]  # a bound is near: the QP (DAQP)
+        j = kernel.segment(j, J, True, d.ratio, f_hat_V, x, u, theta, 8, True, *loop)
     xf = kernel.zoh_trajectory(np.ascontiguousarray(d.Phi), np.ascontiguousarray(d.Gam), xs, us, d.ratio, n)
-    j = np.arange(n) // d.ratio
+    u1, u2 = np.repeat(us.T, d.ratio, axis=1)[:, :n]      # the held inputs on the track grid
     a, phi, phi_dot, S, v = _outputs(xf)
     oto_G = vestibular_model(VESTIBULAR).otolith.G_O
     return MCAOutput(t=target.t, a_Sy=a, phi=phi, phi_dot=phi_dot, S_y=S, v_y=v,
                      internals={"f_hat_S": xf[:, 0] + oto_G * xf[:, 1], "f_hat_V": f_hat_V,
-                                "omega_hat_S": xf[:, 6], "u1": us[j, 0], "u2": us[j, 1],
-                                "omega_dot": p.c1 * (us[j, 0] - xf[:, 2])},
+                                "omega_hat_S": xf[:, 6], "u1": u1, "u2": u2,
+                                "omega_dot": p.c1 * (u1 - xf[:, 2])},
                      assumptions=ASSUMPTIONS)
 
 

@@ -16,7 +16,10 @@ each control step only updates the linear term F θ and the bounds.
   previous active set; chosen by measurement, see ``benchmarks/predictive.py``).  When the
   unconstrained minimiser U₀ = −H⁻¹Fθ lies strictly inside every bound (by ``INTERIOR_MARGIN``)
   it is the QP's unique solution and is returned without calling DAQP (a compiled check,
-  ``interior_solution``: most steps of a ride, and 1e-15 from DAQP's answer there).
+  ``interior_solution``: most steps of a ride, and 1e-15 from DAQP's answer there).  Likewise
+  when the active set of the last DAQP solve still satisfies the KKT conditions by that margin
+  (multipliers of the right sign, every other row strictly inside): its equality-constrained
+  minimiser is the solution DAQP, warm-started from that set, would return (``held_active_set``).
 * ``ExplicitQP`` is the exact piecewise-affine solution U*(θ) = K_r θ + k_r on critical regions
   E_r θ ≤ f_r, built offline by ppopt's combinatorial multiparametric QP algorithm, evaluated
   by point location (all region inequalities in one matrix product).
@@ -31,7 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mcas.kernels import compiled
+from mcas.kernels import mpc as kernel
+from mcas.kernels.mpc import interior_solution
 
 QP_TOL = 1e-9
 INTERIOR_MARGIN = 1e-6
@@ -76,22 +80,12 @@ class Prediction:
     @classmethod
     def build(cls, A: np.ndarray, B: np.ndarray, N: int, Nc: int, n_extra: int = 0) -> Prediction:
         A, B = np.asarray(A, float), np.asarray(B, float)
-        n, m = B.shape
+        n = B.shape[0]
         if not (isinstance(N, int) and N >= 1):
             raise ValueError(f"Prediction: horizon N must be an integer ≥ 1, got {N!r}")
         if not (isinstance(Nc, int) and 1 <= Nc <= N):
             raise ValueError(f"Prediction: control horizon Nc must be an integer in [1, N={N}], got {Nc!r}")
-        nU, nth = m * Nc, n + n_extra
-        Uu = np.zeros((N, m, nU))
-        for i in range(N):
-            j = min(i, Nc - 1)
-            Uu[i, :, j * m:(j + 1) * m] = np.eye(m)
-        Xu = np.zeros((N + 1, n, nU))
-        Xt = np.zeros((N + 1, n, nth))
-        Xt[0, :, :n] = np.eye(n)
-        for i in range(N):
-            Xu[i + 1] = A @ Xu[i] + B @ Uu[i]
-            Xt[i + 1] = A @ Xt[i]
+        Xu, Xt, Uu = kernel.condense(np.ascontiguousarray(A), np.ascontiguousarray(B), N, Nc, n + n_extra)
         return cls(A=A, B=B, N=N, Nc=Nc, n_extra=n_extra, Xu=Xu, Xt=Xt, Uu=Uu)
 
     @property
@@ -104,36 +98,28 @@ class Prediction:
 
     def signal(self, steps: Sequence[int], Cx: np.ndarray | None = None, Du: np.ndarray | None = None,
                Et: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ.
-
-        All steps in one stacked product (each step's block the same matrix product as alone)."""
+        """Stacked s_i = Cx x_i + Du u_i + Et θ over ``steps``: (M, L) with s = M U + L θ."""
         idx = list(steps)
+        if idx and (min(idx) < 0 or max(idx) > self.N):
+            raise ValueError(f"Prediction.signal: steps must lie in 0..N={self.N}, "
+                             f"got {min(idx)}..{max(idx)}")
+        if Du is not None and idx and max(idx) >= self.N:
+            raise ValueError(f"Prediction.signal: no input u_{max(idx)} beyond the horizon N={self.N}")
         rows = next(a.shape[0] for a in (Cx, Du, Et) if a is not None)
-        M = np.zeros((len(idx), rows, self.n_U))
-        L = np.zeros((len(idx), rows, self.n_theta))
-        if Cx is not None:
-            M += Cx @ self.Xu[idx]
-            L += Cx @ self.Xt[idx]
-        if Du is not None:
-            beyond = [i for i in idx if i >= self.N]
-            if beyond:
-                raise ValueError(f"Prediction.signal: no input u_{beyond[0]} beyond the horizon N={self.N}")
-            M += Du @ self.Uu[idx]
-        if Et is not None:
-            L += Et
+
+        def term(a):    # an absent term: a matrix with no columns
+            return np.zeros((rows, 0)) if a is None else np.ascontiguousarray(a, dtype=float)
+
+        M, L = kernel.stacked_signal(self.Xu, self.Xt, self.Uu, np.array(idx, dtype=np.int64),
+                                     term(Cx), term(Du), term(Et))
         return M.reshape(-1, self.n_U), L.reshape(-1, self.n_theta)
 
     def input_increments(self, prev_slice: slice) -> tuple[np.ndarray, np.ndarray]:
         """Δu_i = u_i − u_{i−1} for i = 0..Nc−1, u_{−1} the θ entries at ``prev_slice``."""
-        m = self.B.shape[1]
-        M = np.zeros((m * self.Nc, self.n_U))
-        L = np.zeros((m * self.Nc, self.n_theta))
-        for i in range(self.Nc):
-            M[i * m:(i + 1) * m, i * m:(i + 1) * m] = np.eye(m)
-            if i == 0:
-                L[:m, prev_slice] = -np.eye(m)
-            else:
-                M[i * m:(i + 1) * m, (i - 1) * m:i * m] = -np.eye(m)
+        m, nU = self.B.shape[1], self.n_U
+        M = np.eye(nU) - np.eye(nU, k=-m)
+        L = np.zeros((nU, self.n_theta))
+        L[:m, prev_slice] = -np.eye(m)
         return M, L
 
 
@@ -158,19 +144,16 @@ class ParametricQP:
         H = np.zeros((nU, nU))
         F = np.zeros((nU, nth))
         for M, L, w in costs:
-            W = np.broadcast_to(np.asarray(w, float), (M.shape[0],))
-            H += 2.0 * M.T @ (W[:, None] * M)
-            F += 2.0 * M.T @ (W[:, None] * L)
+            W = np.empty(M.shape[0])
+            W[:] = w
+            kernel.add_gram(np.ascontiguousarray(M, float), np.ascontiguousarray(L, float), W, H, F)
         H = 0.5 * (H + H.T)
-        if constraints:
-            A = np.vstack([c[0] for c in constraints])
-            L = np.vstack([c[1] for c in constraints])
-            lo = np.concatenate([np.broadcast_to(np.asarray(c[2], float), c[0].shape[:1])
-                                 for c in constraints])
-            hi = np.concatenate([np.broadcast_to(np.asarray(c[3], float), c[0].shape[:1])
-                                 for c in constraints])
-        else:
-            A, L, lo, hi = np.zeros((0, nU)), np.zeros((0, nth)), np.zeros(0), np.zeros(0)
+        rows = sum(c[0].shape[0] for c in constraints)
+        A, L, lo, hi = np.empty((rows, nU)), np.empty((rows, nth)), np.empty(rows), np.empty(rows)
+        r = 0
+        for M, Lc, lo_c, hi_c in constraints:
+            r, r0 = r + M.shape[0], r
+            A[r0:r], L[r0:r], lo[r0:r], hi[r0:r] = M, Lc, lo_c, hi_c
         return cls(H=H, F=F, A=A, L=L, lo=lo, hi=hi)
 
     @property
@@ -196,7 +179,6 @@ class OnlineQP:
 
         self.qp = qp
         self._model = daqp.Model()
-        lo, hi = qp.bounds(np.zeros(qp.F.shape[1]))
         # DAQP wants finite bounds: ±1e30 stands for "unbounded".
         self._lo0 = np.where(np.isfinite(qp.lo), qp.lo, -1e30)
         self._hi0 = np.where(np.isfinite(qp.hi), qp.hi, 1e30)
@@ -206,55 +188,61 @@ class OnlineQP:
         if flag < 0:
             raise ValueError(f"OnlineQP: DAQP setup failed (exit flag {flag}); is H positive definite?")
         self.iterations = 0
+        rows, nU = qp.A.shape
+        self._A, self._Hinv = np.ascontiguousarray(qp.A, float), np.linalg.inv(qp.H)
         self._K0 = np.ascontiguousarray(-np.linalg.solve(qp.H, qp.F))
-        self._A = np.ascontiguousarray(qp.A, dtype=float)
-        self._L = np.ascontiguousarray(qp.L, dtype=float)
-        self._U0 = np.empty(qp.n_U)
+        self._GT = np.ascontiguousarray((qp.A @ self._K0 + qp.L).T)
+        self._FT, self._LT = np.ascontiguousarray(qp.F.T, float), np.ascontiguousarray(qp.L.T, float)
+        self._U0, self._rows, self._d = np.empty(nU), np.empty(rows), np.empty(nU)     # scratch
+        self._f, self._blower, self._bupper = np.empty(nU), np.empty(rows), np.empty(rows)
+        index = np.int64
+        self._law = (np.zeros(1, index), np.zeros(nU, index), np.zeros(rows, index), np.zeros((nU, nU)),
+                     np.zeros((nU, nU)), np.zeros((nU, rows)))
 
     def reset(self) -> None:
         self._model.update(sense=np.zeros(self.qp.A.shape[0], dtype=np.intc))
+        self._law[0][0] = 0
 
     def solve(self, theta: np.ndarray) -> np.ndarray:
         theta = np.ascontiguousarray(theta, dtype=float)
-        if interior_solution(self._K0, self._A, self._L, self._lo0, self._hi0, theta, INTERIOR_MARGIN,
-                             self._U0):
+        if (interior_solution(self._K0, self._GT, self._lo0, self._hi0, theta, INTERIOR_MARGIN, self._U0,
+                              self._rows)
+                or kernel.held_active_set(self._law[0][0], *self._law[1:], self._lo0, self._hi0, self._rows,
+                                          INTERIOR_MARGIN, self._U0, self._d)):
             return self._U0.copy()
         return self.solve_qp(theta)
 
     @property
     def interior_data(self) -> tuple[np.ndarray, ...]:
-        """(K0, A, L, lo, hi) of the interior check, for compiled loops that run it themselves."""
-        return self._K0, self._A, self._L, self._lo0, self._hi0
+        """(K0, Gᵀ, lo, hi) of the interior check (G = A·K0 + L), for compiled loops that run it."""
+        return self._K0, self._GT, self._lo0, self._hi0
+
+    @property
+    def held_law(self) -> tuple[np.ndarray, ...]:
+        """(|S| as a 1-array, S, mask, W⁻¹, Z, Pᵀ) of the last QP's active set (``held_active_set``)."""
+        return self._law
+
+    @property
+    def qp_buffers(self) -> tuple[np.ndarray, ...]:
+        """(Fᵀ, Lᵀ, f, blower, bupper): a compiled loop puts the QP's data at θ into the last three
+        (``mcas.kernels.mpc.qp_vectors``) and calls ``solve_loaded``."""
+        return self._FT, self._LT, self._f, self._blower, self._bupper
 
     def solve_qp(self, theta: np.ndarray) -> np.ndarray:
-        """The QP solved by DAQP (warm-started), without the interior shortcut."""
-        shift = self.qp.L @ theta
-        self._model.update(f=self.qp.F @ theta, bupper=self._hi0 - shift, blower=self._lo0 - shift)
+        """The QP solved by DAQP (warm-started), without the interior and held-active-set shortcuts."""
+        kernel.qp_vectors(self._FT, self._LT, self._lo0, self._hi0, theta, self._f, self._blower,
+                          self._bupper)
+        return self.solve_loaded(theta)
+
+    def solve_loaded(self, theta: np.ndarray) -> np.ndarray:
+        """The QP at θ whose data are already in ``qp_buffers``, solved by DAQP (warm-started)."""
+        self._model.update(f=self._f, bupper=self._bupper, blower=self._blower)
         U, _, flag, info = self._model.solve()
         if flag < 1:
             raise QPInfeasibleError(f"MPC QP not solved (DAQP exit flag {flag}) at θ = {np.round(theta, 6)}")
-        self.iterations += int(info["iterations"])
-        return np.asarray(U)
-
-
-@compiled
-def interior_solution(K0, A, L, lo, hi, theta, margin, U):
-    """U = K0·θ (the unconstrained minimiser); True when lo − Lθ + margin < A U < hi − Lθ − margin."""
-    nU, nth = K0.shape
-    for i in range(nU):
-        acc = 0.0
-        for j in range(nth):
-            acc += K0[i, j] * theta[j]
-        U[i] = acc
-    for r in range(A.shape[0]):
-        au = 0.0
-        for i in range(nU):
-            au += A[r, i] * U[i]
-        for j in range(nth):
-            au += L[r, j] * theta[j]
-        if not (lo[r] + margin < au < hi[r] - margin):
-            return False
-    return True
+        self.iterations += info["iterations"]
+        self._law[0][0] = kernel.active_law(self._Hinv, self._A, info["lam"], *self._law[1:])
+        return U
 
 
 def _row_range(qp: ParametricQP, theta_lo: np.ndarray, theta_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
