@@ -20,15 +20,18 @@ every MCA with the revision's code and with this tree's code, alternating (``--r
 ``--repeat`` runs each, both trees in every round, so load changes hit both alike).  Prints JSON
 with per MCA the medians over all runs (ms), the ratio before/after and both MFs (which must
 agree; wall-clock and process CPU time: on a shared, oversubscribed machine the CPU-time ratio
-is the steadier one), and, with ``--tune``, the wall time and best trial of one ``mcatune tune`` run per tree:
+is the steadier one), and, with ``--tune``, the wall time and best trial of one ``mcatune tune`` run per tree.
+Both trees' workers take the tuner workers' malloc setting (``tuner.allocator``, this tree's file);
+``--allocator default`` leaves glibc's, under which an MCA's time depends on what ran before it:
 
     python benchmarks/simulate.py --against 319f77c [--rounds 5] [--repeat 5] \
-        [--tune "--mca zyro --preset AT1 --budget 2000 --seed 0"]
+        [--tune "--mca zyro --preset AT1 --budget 2000 --seed 0"] [--allocator default]
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import platform
@@ -102,11 +105,25 @@ def naive_clrn_filters(target, p: CLRNParams, how: str) -> tuple[np.ndarray, np.
     return a, rate_limit(tilt_angle(a_lp), p.tilt_rate_limit, target.Ts)
 
 
-def worker(names: list[str], repeat: int, k: float) -> dict[str, dict]:
+def keep_freed_memory() -> bool:
+    """This tree's ``tuner.allocator.keep_freed_memory`` (loaded by path, so it applies to an older
+    tree's worker too): the malloc setting of the tuner's evaluating processes."""
+    path = Path(__file__).resolve().parents[1] / "tuner" / "allocator.py"
+    spec = importlib.util.spec_from_file_location("mcatune_allocator", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.keep_freed_memory()
+
+
+def worker(names: list[str], repeat: int, k: float, allocator: str = "tuner") -> dict[str, dict]:
     """Full-simulate times (ms, every run) and MF per MCA with whatever code is on sys.path.
 
-    Uses only interfaces that exist at the base commit too, so it can time an older tree.
+    Uses only interfaces that exist at the base commit too, so it can time an older tree.  With
+    ``allocator="tuner"`` the process first takes the tuner workers' malloc setting (both trees
+    alike); "default" leaves glibc's.
     """
+    if allocator == "tuner":
+        keep_freed_memory()
     out = {}
     with threadpool_limits(limits=1, user_api="blas"):
         track, profile = get_track("s-curve"), criteria.get_profile("default")
@@ -129,10 +146,10 @@ def worker(names: list[str], repeat: int, k: float) -> dict[str, dict]:
     return out
 
 
-def _run_worker(tree: Path, names: list[str], repeat: int, k: float) -> dict[str, dict]:
+def _run_worker(tree: Path, names: list[str], repeat: int, k: float, allocator: str) -> dict[str, dict]:
     env = {**os.environ, "PYTHONPATH": str(tree), "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--repeat", str(repeat),
-           "--scale", str(k), "--mcas", ",".join(names)]
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", "--allocator", allocator,
+           "--repeat", str(repeat), "--scale", str(k), "--mcas", ",".join(names)]
     res = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=tree, check=False)
     if res.returncode != 0:
         raise SystemExit(f"simulate.py: worker in {tree} failed:\n{res.stderr[-3000:]}")
@@ -159,7 +176,8 @@ def _run_tune(tree: Path, tune_args: str) -> dict:
     return {"wall_s": wall, "best": {key: best.get(key) for key in keys if key in best}}
 
 
-def against(rev: str, names: list[str], rounds: int, repeat: int, k: float, tune_args: str | None) -> dict:
+def against(rev: str, names: list[str], rounds: int, repeat: int, k: float, tune_args: str | None,
+            allocator: str = "tuner") -> dict:
     """Time this tree and ``rev`` side by side (alternating fresh worker processes)."""
     here = Path(__file__).resolve().parents[1]
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True,
@@ -174,8 +192,8 @@ def against(rev: str, names: list[str], rounds: int, repeat: int, k: float, tune
         try:
             runs: dict[str, list[dict]] = {"before": [], "after": []}
             for _ in range(rounds):
-                runs["before"].append(_run_worker(base, names, repeat, k))
-                runs["after"].append(_run_worker(here, names, repeat, k))
+                runs["before"].append(_run_worker(base, names, repeat, k, allocator))
+                runs["after"].append(_run_worker(here, names, repeat, k, allocator))
             tune = None
             if tune_args:
                 tune = {"args": tune_args, "before": _run_tune(base, tune_args),
@@ -199,6 +217,7 @@ def against(rev: str, names: list[str], rounds: int, repeat: int, k: float, tune
                            statistics.median(r[name]["first_ms"] for r in runs["after"]), 1)}
     return {"benchmark": "simulate --against", "against": rev, "head": head + ("+dirty" if dirty else ""),
             "track": "s-curve", "k": k, "rounds": rounds, "repeat": repeat, "blas_threads": 1,
+            "allocator": allocator,
             "machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                         "processor": platform.machine(), "loadavg_before": load_before,
                         "loadavg_after": os.getloadavg()},
@@ -213,14 +232,17 @@ def main() -> None:
     ap.add_argument("--against", metavar="REV", help="time this tree side by side with git revision REV")
     ap.add_argument("--rounds", type=int, default=5, help="--against: alternating rounds per tree")
     ap.add_argument("--tune", metavar="ARGS", help="--against: also time one 'mcatune tune ARGS' per tree")
+    ap.add_argument("--allocator", choices=("tuner", "default"), default="tuner",
+                    help="--against: the tuner workers' malloc setting in both trees' workers (default), "
+                         "or glibc's own")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        print(json.dumps(worker(args.mcas.split(","), args.repeat, args.scale)))
+        print(json.dumps(worker(args.mcas.split(","), args.repeat, args.scale, args.allocator)))
         return
     if args.against:
         names = mca_names() if args.mcas == "all" else [get_mca(n).name for n in args.mcas.split(",")]
-        result = against(args.against, names, args.rounds, args.repeat, args.scale, args.tune)
+        result = against(args.against, names, args.rounds, args.repeat, args.scale, args.tune, args.allocator)
         print(json.dumps(result, indent=2))
         return
     names = mca_names() if args.mcas == "all" else [get_mca(n).name for n in args.mcas.split(",")]

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import platform
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from tuner.backends import (
@@ -179,13 +185,40 @@ def test_an_interrupt_inside_compiled_code_stops_the_run_instead_of_failing_the_
 def test_blas_threads_are_limited_inside_a_chunk_and_restored_after():
     from threadpoolctl import threadpool_info
 
-    from tuner.backends import _blas_limits
+    from tuner.backends import _evaluating
 
     before = [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
     for _ in range(2):  # the second context reuses the one scan of the loaded libraries
-        with _blas_limits(1):
+        with _evaluating(1):
             assert {p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"} == {1}
         assert [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"] == before
+
+
+ALLOCATOR_PROBE = """
+import sys, numpy as np
+if sys.argv[1] == "keep":
+    from tuner.allocator import keep_freed_memory
+    assert keep_freed_memory()
+def rss_mb():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 2**20
+a = np.ones(20 * 2**20 // 8)            # 20 MB, every page touched
+held = rss_mb()
+del a
+print(held - rss_mb())                  # MB given back to the system when it was freed
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/statm").exists() or platform.libc_ver()[0] != "glibc",
+                    reason="glibc on Linux only")
+def test_an_evaluating_process_keeps_freed_memory_for_the_next_evaluation():
+    """glibc's default hands a freed 20 MB block straight back (an mmap); with the fixed thresholds
+    of ``keep_freed_memory`` it stays in the heap for the next evaluation's arrays."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    given_back = {how: float(subprocess.run([sys.executable, "-c", ALLOCATOR_PROBE, how], env=env, check=True,
+                                            capture_output=True, text=True).stdout)
+                  for how in ("default", "keep")}
+    assert given_back["default"] > 15 and given_back["keep"] < 1, given_back
 
 
 def test_a_dead_pool_worker_fails_its_chunk_and_the_next_map_starts_a_fresh_pool(problem):

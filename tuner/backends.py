@@ -27,6 +27,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+from tuner.allocator import keep_freed_memory
 from tuner.cost import Evaluation, TuningProblem, evaluate, failed_evaluation, interrupt_behind
 
 CHUNKS_PER_WORKER = 4
@@ -62,10 +63,12 @@ def _threadpools() -> Any:
     return ThreadpoolController()
 
 
-def _blas_limits(threads: int | None) -> Any:
-    """A threadpoolctl context limiting BLAS threads (a no-op context when ``threads`` is None)."""
+def _evaluating(threads: int | None) -> Any:
+    """The settings of a process while it evaluates: glibc keeps freed memory (``keep_freed_memory``,
+    once per process) and a threadpoolctl context limits BLAS threads (no-op when ``threads`` is None)."""
     from contextlib import nullcontext
 
+    keep_freed_memory()
     if threads is None:
         return nullcontext()
     return _threadpools().limit(limits=threads, user_api="blas")
@@ -74,7 +77,7 @@ def _blas_limits(threads: int | None) -> Any:
 def evaluate_chunk(problem: TuningProblem, params_chunk: Sequence[Mapping[str, Any]],
                    blas_threads: int | None = DEFAULT_BLAS_THREADS) -> list[Evaluation]:
     """The worker task: evaluate a chunk in order (top-level, so spawn-safe and Ray-serialisable)."""
-    with _blas_limits(blas_threads):
+    with _evaluating(blas_threads):
         return [evaluate(problem, p) for p in params_chunk]
 
 
@@ -82,7 +85,7 @@ def evaluate_indexed_chunk(problems: Sequence[TuningProblem], items: Sequence[tu
                            blas_threads: int | None = DEFAULT_BLAS_THREADS) -> list[Evaluation]:
     """The worker task of :meth:`Backend.map_many`: evaluate ``problems[i]`` at ``params`` for each
     ``(i, params)`` of ``items``, in order (e.g. one parameter set on several rides)."""
-    with _blas_limits(blas_threads):
+    with _evaluating(blas_threads):
         return [evaluate(problems[i], p) for i, p in items]
 
 
