@@ -4,7 +4,8 @@ Times one full evaluation (MCA + plant + criteria) on the s-curve cut to 10 %, 5
 its samples and fits time = fixed + per_sample·N.  The fixed part is the per-call work (Python
 glue, argument checks, the parameter-dependent design: filters, Riccati, QP); it is the most that
 evaluating several candidates in one batched call could save, since the per-sample recursions
-stay.  Prints JSON per MCA (medians of ``--rounds`` rounds of ``--calls`` evaluations, ms).
+stay.  The process takes the tuner workers' malloc setting (``tuner.allocator``).  Prints JSON
+per MCA (medians of ``--rounds`` rounds of ``--calls`` evaluations, ms).
 
     python benchmarks/fixed_cost.py [--mcas CLRN,ZyRo] [--rounds 7] [--calls 40]
 """
@@ -23,6 +24,7 @@ import criteria
 from mcas.pipeline import simulate_ride
 from mcas.registry import get_mca, mca_names
 from mcas.tracks import get_track
+from tuner.allocator import keep_freed_memory
 
 
 def cut(track, n: int):
@@ -50,6 +52,7 @@ def main() -> None:
     ap.add_argument("--calls", type=int, default=40)
     args = ap.parse_args()
     names = mca_names() if args.mcas == "all" else [get_mca(n).name for n in args.mcas.split(",")]
+    keep_freed_memory()  # as in the tuner's evaluating processes
     full, profile = get_track("s-curve"), criteria.get_profile("default")
     sizes = (full.n // 10, full.n // 2, full.n)
     out = {}
