@@ -101,31 +101,35 @@ class DiscreteStateSpace:
 
 @compiled
 def _simulate(A, B, C, D, u):
-    """y_k = C x_k + D u_k, x_{k+1} = A x_k + B u_k from x_0 = 0: outputs (N, p) and states x_k (N, n)."""
+    """y_k = C x_k + D u_k, x_{k+1} = A x_k + B u_k from x_0 = 0: outputs (N, p) and states x_k (N, n).
+
+    Each row summed term by term in index order (x first, then u); written on indices, not on
+    per-sample row views (a view per sample was ~40 ns of every sample)."""
     N, m = u.shape
     n, p = A.shape[0], C.shape[0]
-    x = np.zeros(n)
-    x_new = np.empty(n)
     xs = np.empty((N, n))
     y = np.empty((N, p))
+    x = np.zeros(n)
+    x_new = np.empty(n)
     for k in range(N):
-        xs[k] = x
-        _affine(C, D, x, u[k], y[k])
-        _affine(A, B, x, u[k], x_new)
-        x[:] = x_new
+        for r in range(p):
+            acc = 0.0
+            for c in range(n):
+                acc += C[r, c] * x[c]
+            for c in range(m):
+                acc += D[r, c] * u[k, c]
+            y[k, r] = acc
+        for r in range(n):
+            acc = 0.0
+            for c in range(n):
+                acc += A[r, c] * x[c]
+            for c in range(m):
+                acc += B[r, c] * u[k, c]
+            x_new[r] = acc
+        for r in range(n):
+            xs[k, r] = x[r]
+            x[r] = x_new[r]
     return y, xs
-
-
-@compiled
-def _affine(M, N, x, u_k, out):
-    """out = M x + N u_k, each row summed term by term in index order."""
-    for r in range(out.shape[0]):
-        acc = 0.0
-        for c in range(x.shape[0]):
-            acc += M[r, c] * x[c]
-        for c in range(u_k.shape[0]):
-            acc += N[r, c] * u_k[c]
-        out[r] = acc
 
 
 class StateSpaceState:
