@@ -35,8 +35,11 @@ def record_thetas(spec) -> tuple[linear_mpc.ParametricQP, list[np.ndarray], list
         return U
 
     linear_mpc.OnlineQP.solve = spy
-    try:
-        spec.run(scale(get_track("s-curve"), 0.4), spec.params_type())
+    target = scale(get_track("s-curve"), 0.4)
+    try:  # the stepper: the QPs of ``run`` in the same order, each through OnlineQP.solve
+        stepper = spec.stepper(spec.params_type(), target.Ts)
+        for f_y in target.f_y:
+            stepper.step(float(f_y))
     finally:
         linear_mpc.OnlineQP.solve = original
     return qps[0], thetas, sols
