@@ -1,7 +1,7 @@
 """Optimiser quality on CEC 2014 functions (opfunu): median and IQR of the final error f_best − f*.
 
     python benchmarks/optimizers_cec.py [--quick] [--dims 10,30] [--peer /tmp/mvmo-peer/bin/python]
-    python benchmarks/optimizers_cec.py --render benchmarks/results/cec2014_full.json
+    python benchmarks/optimizers_cec.py --render benchmarks/results/cec2014.json new.json [--out merged.json]
 
 Full grid: D = 10, 30; budgets 50·D and 1000·D; 15 seeds; samplers mvmo (the default), mvmo-classic
 (SPEC §6), mvmo-sh, Optuna CMA-ES, Optuna TPE (50·D only: TPE is O(n²)), scipy DE, random and the PyPI
@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from cec_functions import cec_function
 from cmaes_replica import minimize_like_optuna_cmaes
-from results_table import sampler_cells
+from pages.optimiser import cec_markdown
 from sampler_variants import resolve
 
 from tuner.samplers import make_sampler, optimize
@@ -79,24 +79,6 @@ def summary(errors: list[float]) -> dict:
     return {"median": float(med), "iqr": float(q3 - q1), "n": len(errors)}
 
 
-COLUMNS = ("mvmo", "mvmo-classic", "mvmo-sh", "mvmo-sh+ls", "mvmo-pypi-1.1.0", "cmaes", "tpe", "de", "random")
-
-
-def markdown(rows: list[dict]) -> str:
-    """The RESULTS.md table: median (IQR) [seeds] per sampler, best median in bold, published MVMO mean."""
-    columns = [c for c in COLUMNS if any(c in r["results"] for r in rows)]
-    head = "| function | D | budget | " + " | ".join(columns) + " | published MVMO (50·D) |"
-    lines = [head, "|" + "---|" * (len(columns) + 4)]
-    for row in sorted(rows, key=lambda r: (r["D"], r["budget"], r["func"])):
-        cells = sampler_cells(
-            row["results"], columns, median=lambda r: r["median"],
-            text=lambda r: f"{r['median']:.3g} ({r['iqr']:.2g})" + ("" if r["n"] == 15 else f" [{r['n']}]"))
-        pub = row.get("published_mvmo_mean_50D")
-        lines.append(f"| {row['func']} {row['name']} | {row['D']} | {row['budget']} | " + " | ".join(cells)
-                     + f" | {'–' if pub is None else pub} |")
-    return "\n".join(lines)
-
-
 def merge_rows(files: list[list[dict]]) -> list[dict]:
     """One row per (function, D, budget); a sampler's cell from a later file replaces an earlier one."""
     merged: dict[tuple, dict] = {}
@@ -116,6 +98,9 @@ def main() -> None:
     ap.add_argument("--render", nargs="+", metavar="JSON",
                     help="print the markdown table of saved result files instead of running; cells of "
                          "later files replace those of earlier ones")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="with --render: also write the merged rows there "
+                         "(benchmarks/results/cec2014.json; the first file's provenance block is kept)")
     ap.add_argument("--peer", default="/tmp/mvmo-peer/bin/python")
     ap.add_argument("--funcs", default=",".join(DEFAULT_FUNCS),
                     help=f"comma-separated, of {', '.join(FUNCS)}")
@@ -130,7 +115,12 @@ def main() -> None:
                     help="seeds for the slow sampler, TPE at D = 30 (full grid)")
     args = ap.parse_args()
     if args.render:
-        print(markdown(merge_rows([json.loads(Path(path).read_text())["rows"] for path in args.render])))
+        docs = [json.loads(Path(path).read_text()) for path in args.render]
+        rows = merge_rows([d["rows"] for d in docs])
+        if args.out:
+            merged = {"provenance": docs[0].get("provenance", {}), "rows": rows}
+            args.out.write_text(json.dumps(merged, indent=1, ensure_ascii=False) + "\n")
+        print(cec_markdown(rows))
         return
     dims = tuple(int(d) for d in args.dims.split(",")) if args.dims else ((10,) if args.quick else (10, 30))
     seeds = args.seeds or (5 if args.quick else 15)

@@ -36,6 +36,8 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from pages.rides import retune_markdown  # noqa: E402
+
 from mcas.registry import get_mca, mca_names  # noqa: E402
 from mcas.tracks import track_names  # noqa: E402
 from service.simulation import score_ride  # noqa: E402
@@ -133,27 +135,6 @@ def count(table: dict, k: str) -> int:
     return sum(1 for mca in table.values() for ride in mca.values() if (ride.get(k) or 0) >= 14)
 
 
-def markdown(report: dict) -> str:
-    """The old -> new MF tables (one per k) for benchmarks/RESULTS.md; * = ride outside the tuning set."""
-    rides = list(next(iter(report["new"].values())))
-    head = [f"{r}{'' if r in report['tuning_rides'] else ' *'}" for r in rides]
-    out = []
-    for k in (f"{s:g}" for s in report["score_scales"]):
-        c = report["pairs_at_MF_ge_14"][k]
-        out += [f"MF at k = {k}, old → new (pairs at MF ≥ 14: {c['old']} → {c['new']} of "
-                f"{len(rides) * len(report['new'])})", "",
-                "| MCA | " + " | ".join(head) + " |", "|---|" + "---|" * len(rides)]
-        for mca in report["new"]:
-            cells = []
-            for r in rides:
-                o, n = report["old"][mca][r][k], report["new"][mca][r][k]
-                cell = f"{'-' if o is None else o}→{'-' if n is None else n}"
-                cells.append(f"**{cell}**" if (n or 0) >= 14 > (o or 0) else cell)
-            out.append(f"| {mca} | " + " | ".join(cells) + " |")
-        out.append("")
-    return "\n".join(out)
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mcas", default="all")
@@ -163,12 +144,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--score-only", action="store_true")
     ap.add_argument("--force", action="store_true",
                     help="re-tune the MCAs of the results file whose re-tuned preset was not shipped")
-    ap.add_argument("--markdown", action="store_true", help="print the RESULTS.md tables of the results file")
+    ap.add_argument("--markdown", action="store_true", help="print the tables of docs/results/rides.md")
     ap.add_argument("--feasibility", choices=("every-ride", "mf"), default="every-ride",
                     help="ride-set feasibility (tuner.ride_set.RideSet)")
     args = ap.parse_args(argv)
     if args.markdown:
-        print(markdown(json.loads(RESULTS_FILE.read_text())))
+        print(retune_markdown(json.loads(RESULTS_FILE.read_text())))
         return 0
     names = mca_names() if args.mcas == "all" else args.mcas.split(",")
     saved = json.loads(RESULTS_FILE.read_text()) if RESULTS_FILE.is_file() else {}

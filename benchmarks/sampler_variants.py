@@ -8,7 +8,7 @@ empty-archive restart after 20 % of the budget without a 0.1 % improvement (off 
 ``mvmo+restart0.1`` restarts after 10 %.  ``mvmo-ref`` is the default MVMO without its archive crossover
 (the default before it); ``mvmo+xoP`` sets ``crossover_prob = P``; ``mvmo+broadS`` a broad early phase
 (``broad_share = S``); ``mvmo+twin0.3``, ``mvmo+tri0.3``, ``mvmo+pN-S`` N independent early particles for the
-first S of the budget (the variants of benchmarks/RESULTS.md, session 9).
+first S of the budget (the variants tried for the default, docs/results/optimiser.md).
 """
 
 from __future__ import annotations

@@ -42,7 +42,7 @@ from tuner.samplers import make_sampler
 from tuner.tuning import quiet_optuna, tune
 
 sys.path.insert(0, str(Path(__file__).parent))
-from results_table import sampler_cells  # noqa: E402
+from pages.optimiser import tuning_markdown  # noqa: E402
 from sampler_variants import resolve  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
@@ -151,24 +151,6 @@ def verdict(rep: dict, default: str) -> dict:
     return {"median_le_both": wins, "significantly_worse": worse}
 
 
-def _cell_text(c: dict) -> str:
-    """Median final cost [seeds, runs at MF >= 15]."""
-    mf15 = sum(n for mf, n in c["MF"].items() if mf not in ("None",) and int(mf) >= 15)
-    return f"{c['median_cost']:.4g} [{c['seeds']}, MF15 {mf15}]"
-
-
-def markdown(rep: dict) -> str:
-    """The RESULTS.md table: median final cost [seeds] (MF ≥ 15 count), best median in bold."""
-    samplers = [s for s in SAMPLERS if any(s in e["samplers"] for e in rep["problems"].values())]
-    extra = sorted({s for e in rep["problems"].values() for s in e["samplers"]} - set(samplers))
-    samplers += extra
-    lines = ["| problem | budget | " + " | ".join(samplers) + " |", "|" + "---|" * (len(samplers) + 2)]
-    for prob, entry in rep["problems"].items():
-        row = sampler_cells(entry["samplers"], samplers, text=_cell_text, median=lambda c: c["median_cost"])
-        lines.append(f"| {prob} | {entry['budget']} | " + " | ".join(row) + " |")
-    return "\n".join(lines)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--problems", default=",".join(PROBLEMS))
@@ -179,7 +161,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=RESULTS / "tuning_problems.json")
     ap.add_argument("--shard", default="0/1", help="i/n: run only every n-th missing run, from the i-th")
     ap.add_argument("--report", action="store_true", help="no runs: report the runs file")
-    ap.add_argument("--markdown", action="store_true", help="print the RESULTS.md table too")
+    ap.add_argument("--markdown", action="store_true", help="print the docs/results/optimiser.md table too")
     ap.add_argument("--fresh", action="store_true", help="delete the runs file first")
     ap.add_argument("--default", default="mvmo", help="the sampler the verdict judges")
     args = ap.parse_args()
@@ -203,7 +185,7 @@ def main() -> None:
     args.out.write_text(json.dumps(rep, indent=2) + "\n")
     print(json.dumps(rep, indent=2))
     if args.markdown:
-        print(markdown(rep))
+        print(tuning_markdown(rep))
 
 
 if __name__ == "__main__":

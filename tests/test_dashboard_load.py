@@ -3,7 +3,7 @@
 The database is seeded directly through ``Store.write_batch`` (84 done studies of 2000 trials);
 then ``mcatune serve`` runs on it and Chromium loads the overview until the heatmap is rendered.
 The numbers go to ``overview_load.json`` in the test output directory (``$MCATUNE_TEST_OUTPUT``)
-and are reported in benchmarks/RESULTS.md.  No timing assertion by default (timings depend on
+and are reported in docs/results/hardening.md.  No timing assertion by default (timings depend on
 the machine); set ``MCATUNE_OVERVIEW_LOAD_LIMIT_S`` to enforce a limit on the first load.
 """
 

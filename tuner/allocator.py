@@ -5,7 +5,7 @@ ride: 28 KB per series, up to ~0.3 MB per state history).  With glibc's defaults
 trimmed back to the system once more than 128 KB is free there, and the trim threshold moves with
 every large block freed, so whether the next evaluation finds its memory in place or faults it in
 again page by page depends on what ran before in the process: MPC* took 2.5 ms after one MCA and
-4.0–4.5 ms after another, in the same worker (``benchmarks/RESULTS.md``, session 10).  Fixed
+4.0–4.5 ms after another, in the same worker (``docs/results/speed.md``).  Fixed
 thresholds — freed memory trimmed only beyond ``TRIM_THRESHOLD``, blocks below ``MMAP_THRESHOLD``
 from the heap — make an evaluation's cost independent of its neighbours.  The process keeps at most
 its peak heap, which for a tuner worker is tens of MB.

@@ -13,7 +13,7 @@ point, the cache and the queue, plain JSON, so a run resumes exactly.
 
 The replays cost O(gradients²) L-BFGS-B steps per search (≈ 0.3 ms each, scipy 1.17):
 nothing next to MCA simulations, tens of seconds for a 1000·D run on a microsecond
-test function (benchmarks/RESULTS.md, section a′).
+test function (docs/results/optimiser.md).
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ DEFAULT_SETTINGS = MVMOSettings(archive_size=25, fs_ini=0.5, fs_power=1.0, m_ini
 n = 25, fs* rising linearly 0.5 → 20, m rising round(D/6) → round(D/2), random d_ini, half the
 mutations with the widened scale, boundary snap with probability 0.2 — plus MVMO-SH's crossover
 inside the archive in 70 % of the offspring (``crossover_prob``).  Measured against SPEC §6's
-settings, CMA-ES and TPE in benchmarks/tuning_problems.py (benchmarks/RESULTS.md)."""
+settings, CMA-ES and TPE in benchmarks/tuning_problems.py (docs/results/optimiser.md)."""
 
 CROSSOVER_RETRIES = 100
 """Redraws of β per component outside [0, 1] (MVMO-SH's default ``crossover_retries``)."""

@@ -37,7 +37,7 @@ DEFAULT_PRESET_WEIGHTS = CostWeights(P=256, omega=64, omega_dot=64, sc=4, tr=1, 
 
 w_violation = 100 makes a 1 % relative excess of a criterion component cost 1, more than the
 thesis's penalties differ within one MF level, so the search climbs out of an MF plateau
-instead of wandering on it (MPC* at k = 0.6 reached MF 15 only with it: benchmarks/RESULTS.md).
+instead of wandering on it (MPC* at k = 0.6 reached MF 15 only with it: CHANGELOG.md).
 """
 
 PRESET_KEYS = ("description", "source", "criteria", "weights", "scale", "space", "fixed", "base_preset",

@@ -1,0 +1,125 @@
+"""docs/results/hardening.md: the service under load (API, store, dashboard) and its limits."""
+
+from __future__ import annotations
+
+from .core import fixed, median, provenance, rendering, span, table
+
+
+@rendering("hardening.open_list", "api_hardening.json")
+def open_list(d: dict) -> str:
+    rows = []
+    for client in ("raw", "httpx"):
+        runs = [r["list"] for r in d[client]]
+        p99 = [r["p99_ms"] for r in runs]
+        rows.append(
+            (
+                client,
+                span((r["p50_ms"] for r in runs), 1),
+                ", ".join(f"{x:.1f}" for x in p99),
+                f"**{median(p99):.1f}**",
+                span((r["requests_per_s"] for r in runs), 0),
+                span((r["server_cpu_ms_per_request"] for r in runs), 2),
+                span((r["polling"]["p99_ms"] for r in runs), 1),
+                span((r["rss_growth_mb"] for r in runs), 1),
+            )
+        )
+    first = d["raw"][0]["list"]
+    return (
+        f"{first['studies']} stored studies with {first['csv_kb']} KB CSVs, "
+        f"{first['clients']} concurrent clients "
+        f"`GET /api/studies?limit=1`, {first['n']} requests per run, three runs per client kind.\n\n"
+        + table(
+            (
+                "clients",
+                "p50 ms",
+                "p99 ms (runs)",
+                "median p99 ms",
+                "requests/s",
+                "server CPU ms / request",
+                "p99 ms, polling 1/s",
+                "RSS growth MB",
+            ),
+            rows,
+        )
+        + "\n\n"
+        + provenance(d)
+    )
+
+
+@rendering("hardening.streams", "api_hardening.json")
+def streams(d: dict) -> str:
+    s = d["streams"]["streams"]
+    rows = [
+        (
+            "no streams open (control)",
+            "–",
+            fixed(s["probe_without_streams"]["p50_ms"], 1),
+            fixed(s["probe_without_streams"]["p99_ms"], 1),
+        ),
+        (
+            f"{s['streams_requested']} idle streams open",
+            ", ".join(f"{n} × {code}" for code, n in s["stream_answers"].items()),
+            fixed(s["probe"]["p50_ms"], 1),
+            f"**{fixed(s['probe']['p99_ms'], 1)}**",
+        ),
+    ]
+    return table(("", "streams answered", "GET study p50 ms", "GET study p99 ms"), rows)
+
+
+@rendering("hardening.api_latency", "api_latency.json")
+def api_latency(d: dict) -> str:
+    rows = [
+        (r["load"], fixed(r["p50_ms"], 1), ", ".join(f"{x:g}" for x in r["p99_ms_runs"]), r["requests_per_s"])
+        for r in d["rows"]
+    ]
+    return table(("load", "p50 ms", "p99 ms (runs)", "requests/s"), rows) + "\n\n" + provenance(d)
+
+
+@rendering("hardening.store", "store_throughput.json")
+def store(d: dict) -> str:
+    rows = [
+        (
+            engine,
+            f"{e['mcatune_trials_per_s']:,}",
+            f"{e['optuna_trials_per_s']:g}",
+            f"{e['mcatune_trials_per_s'] / e['optuna_trials_per_s']:.0f}×",
+        )
+        for engine, e in d["engines"].items()
+    ]
+    return (
+        table(("engine", "mcatune store trials/s", "Optuna RDBStorage trials/s", "ratio"), rows)
+        + f"\n\nTrial: {d['trial']}.\n\n"
+        + provenance(d)
+    )
+
+
+@rendering("hardening.dashboard", "dashboard_load.json")
+def dashboard(d: dict) -> str:
+    rows = [
+        (
+            r["load"],
+            " / ".join(f"{x:.2f}" for x in r["wall_s"]),
+            "–".join(str(x) for x in r["render_mark_ms"]),
+        )
+        for r in d["loads"]
+    ]
+    return (
+        f"{d['studies']} done studies × {d['trials_per_study']:,} trials.\n\n"
+        + table(("load", "wall s (goto → heatmap rendered)", "render mark ms"), rows)
+        + "\n\n"
+        + provenance(d)
+    )
+
+
+@rendering("hardening.uploads", "sweep_create.json")
+def uploads(d: dict) -> str:
+    rows = [
+        (side, span(d[side]["request_s"], 2, " s"), f"{d[side]['sqlite_mb']} MB", d[side]["storage"])
+        for side in ("before", "after")
+    ]
+    return (
+        f"{d['request']}.\n\n"
+        + table(("", "request time", "SQLite file", "CSV stored"), rows)
+        + "\n\n"
+        + provenance(d)
+    )
