@@ -39,6 +39,7 @@ from pathlib import Path
 
 import httpx
 import numpy as np
+from provenance import stamp
 
 ROOT = Path(__file__).resolve().parents[1]
 TOKEN = "benchmark-token-0123456789"
@@ -287,7 +288,7 @@ def main() -> None:
                     out[part] = run(args.source.resolve(), Path(d), args)
                 except RuntimeError as exc:  # report the part that could not run, go on with the next
                     out[part] = {"error": str(exc)[:500]}
-    print(json.dumps(out, indent=2))
+    print(json.dumps(stamp(out), indent=2))
 
 
 if __name__ == "__main__":

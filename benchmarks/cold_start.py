@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from provenance import stamp
+
 PROBE = r"""
 import json, sys, time
 t0 = time.perf_counter()
@@ -84,8 +86,8 @@ def main() -> None:
             os.chmod(tmp, stat.S_IRWXU)
         firsts = [r["first_eval_s"] for r in rows.values() if "first_eval_s" in r]
         results[scenario] = {"max_first_eval_s": max(firsts) if firsts else None, "mcas": rows}
-    print(json.dumps({"benchmark": "cold_start", "uid": os.getuid(), "loadavg_1min": os.getloadavg()[0],
-                      "cpus": os.cpu_count(), "scenarios": results}, indent=2))
+    print(json.dumps(stamp({"benchmark": "cold_start", "uid": os.getuid(), "loadavg_1min": os.getloadavg()[0],
+                      "cpus": os.cpu_count(), "scenarios": results}), indent=2))
 
 
 if __name__ == "__main__":

@@ -18,6 +18,7 @@ import json
 import statistics
 import time
 
+from provenance import stamp
 from threadpoolctl import threadpool_limits
 
 import criteria
@@ -72,8 +73,8 @@ def main() -> None:
             out[name] = {"ms_by_samples": {str(n): round(v, 3) for n, v in ms.items()},
                          "fixed_ms": round(fixed, 3), "per_sample_us": round(1e3 * slope, 4),
                          "fixed_share": round(fixed / ms[full.n], 3)}
-    print(json.dumps({"benchmark": "fixed_cost", "track": full.name, "samples": list(sizes), "mcas": out},
-                     indent=2))
+    print(json.dumps(stamp({"benchmark": "fixed_cost", "track": full.name, "samples": list(sizes),
+                            "mcas": out}), indent=2))
 
 
 if __name__ == "__main__":

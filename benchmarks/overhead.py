@@ -14,6 +14,8 @@ import json
 import statistics
 import time
 
+from provenance import stamp
+
 from tuner.backends import ProcessPoolBackend, RayBackend, SequentialBackend
 from tuner.presets import load_tuning_preset
 from tuner.samplers import DEFAULT_SAMPLER, make_sampler
@@ -65,7 +67,7 @@ def main() -> None:
     out["ratio_to_optuna_cmaes"] = {name: v / cma for name, v in out["ask_tell_us_per_eval_D10"].items()}
     out["default_sampler"] = DEFAULT_SAMPLER
     if args.ask_tell_only:
-        print(json.dumps(out, indent=2))
+        print(json.dumps(stamp(out), indent=2))
         return
     rates = {}
     with SequentialBackend() as b:
@@ -79,7 +81,7 @@ def main() -> None:
     out["zyro_evals_per_s"] = rates
     out["speedup_2_workers_vs_sequential"] = {k: rates[f"{k}-2"] / rates["sequential"]
                                               for k in ("process", "ray")}
-    print(json.dumps(out, indent=2))
+    print(json.dumps(stamp(out), indent=2))
 
 
 if __name__ == "__main__":

@@ -37,6 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from pages.rides import retune_markdown  # noqa: E402
+from provenance import stamp  # noqa: E402
 
 from mcas.registry import get_mca, mca_names  # noqa: E402
 from mcas.tracks import track_names  # noqa: E402
@@ -178,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
               "weights": RETUNE_WEIGHTS.as_dict(), "score_scales": SCORE_SCALES, "old": old, "new": new,
               "pairs_at_MF_ge_14": summary, "shipped": {m: adopt(r) for m, r in tuned.items()},
               "tuned": tuned}
-    RESULTS_FILE.write_text(json.dumps(report, indent=1))
+    RESULTS_FILE.write_text(json.dumps(stamp(report), indent=1))
     print(json.dumps({"pairs_at_MF_ge_14": summary, "results": str(RESULTS_FILE.relative_to(ROOT))}))
     return 0
 

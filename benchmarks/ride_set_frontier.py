@@ -23,6 +23,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from provenance import stamp  # noqa: E402
+
 from service.simulation import score_ride  # noqa: E402
 from tuner.backends import ProcessPoolBackend  # noqa: E402
 from tuner.presets import load_tuning_preset  # noqa: E402
@@ -80,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = frontier(args.mca, tracks, scales, args.budget, args.seed, args.workers, args.weights)
     report = {"mca": args.mca, "tracks": tracks, "weights": args.weights, "budget": args.budget,
               "seed": args.seed, "frontier": rows}
-    (ROOT / "benchmarks/results" / args.out).write_text(json.dumps(report, indent=1))
+    (ROOT / "benchmarks/results" / args.out).write_text(json.dumps(stamp(report), indent=1))
     print(json.dumps(report))
     return 0
 

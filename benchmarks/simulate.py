@@ -45,6 +45,7 @@ from pathlib import Path
 
 import control
 import numpy as np
+from provenance import stamp
 from scipy import signal
 from threadpoolctl import threadpool_limits
 
@@ -243,7 +244,7 @@ def main() -> None:
     if args.against:
         names = mca_names() if args.mcas == "all" else [get_mca(n).name for n in args.mcas.split(",")]
         result = against(args.against, names, args.rounds, args.repeat, args.scale, args.tune, args.allocator)
-        print(json.dumps(result, indent=2))
+        print(json.dumps(stamp(result), indent=2))
         return
     names = mca_names() if args.mcas == "all" else [get_mca(n).name for n in args.mcas.split(",")]
     track = get_track("s-curve")

@@ -43,6 +43,7 @@ from tuner.tuning import quiet_optuna, tune
 
 sys.path.insert(0, str(Path(__file__).parent))
 from pages.optimiser import tuning_markdown  # noqa: E402
+from provenance import stamp  # noqa: E402
 from sampler_variants import resolve  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
@@ -182,7 +183,7 @@ def main() -> None:
                 os.fsync(fh.fileno())
             print(json.dumps(row), file=sys.stderr, flush=True)
     rep = report(load_runs(args.runs), args.default)
-    args.out.write_text(json.dumps(rep, indent=2) + "\n")
+    args.out.write_text(json.dumps(stamp(rep), indent=2) + "\n")
     print(json.dumps(rep, indent=2))
     if args.markdown:
         print(tuning_markdown(rep))
