@@ -23,7 +23,7 @@ README_FIGURES = (
     "first_hour.first_eval", "first_hour.pip_warm", "first_hour.pip_pypi", "tests.count", "tests.minutes",
     "optimiser.readme_table", "optimiser.wins", "optimiser.cec_within_2x_cmaes",
     "optimiser.cec_ahead_of_pypi",
-    "optimiser.overhead_percent")
+    "optimiser.overhead_percent", "tuning.table_5_11_ge_thesis", "tuning.table_5_11_mf14")
 
 
 @pytest.mark.parametrize("path", core.pages(), ids=lambda p: str(p.relative_to(ROOT)))
