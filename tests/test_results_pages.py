@@ -94,7 +94,7 @@ def test_pages_carry_no_session_history():
 
 def test_results_files_have_stable_names_and_are_cited():
     """No session number, version suffix or baseline commit in a file's name; each is cited by a page."""
-    cited = "\n".join(p.read_text() for p in [*core.pages(), *sorted((ROOT / "docs").glob("*.md"))])
+    cited = "\n".join(p.read_text() for p in core.pages())
     cited += "\n".join(f for r in core.REGISTRY.values() for f in r.files)
     for path in sorted(RESULTS.iterdir()):
         assert not re.search(r"_s\d+(_|$)|_v\d+(_|$)|_vs_|_[0-9a-f]{7,40}$", path.stem), path.name

@@ -1,7 +1,7 @@
 """Named renderings of results files, and the markers in the pages that hold them.
 
-A page (``docs/results/*.md``, ``README.md``, ``benchmarks/RESULTS.md``) holds a rendering between two
-HTML comments, which Markdown does not show::
+A page (``docs/results/*.md``, ``docs/*.md``, ``README.md``, ``benchmarks/RESULTS.md``) holds a rendering
+between two HTML comments, which Markdown does not show::
 
     <!-- speed.simulate -->
     | MCA | ... |            <- written by the generator, never by hand
@@ -92,7 +92,9 @@ def names_in(text: str) -> list[str]:
 
 def pages() -> list[Path]:
     """Every file that may hold marked spans."""
-    return [ROOT / "README.md", ROOT / "benchmarks" / "RESULTS.md", *sorted(PAGES_DIR.glob("*.md"))]
+    docs = ROOT / "docs"
+    return [ROOT / "README.md", ROOT / "benchmarks" / "RESULTS.md", *sorted(docs.glob("*.md")),
+            *sorted(PAGES_DIR.glob("*.md"))]
 
 
 # --- Markdown building blocks --------------------------------------------------------------------------

@@ -123,3 +123,18 @@ def uploads(d: dict) -> str:
         + "\n\n"
         + provenance(d)
     )
+
+
+@rendering("hardening.open_list_p99", "api_hardening.json", block=False)
+def open_list_p99(d: dict) -> str:
+    return f"{median(r['list']['p99_ms'] for r in d['httpx']):.0f} ms"
+
+
+@rendering("hardening.streams_p99", "api_hardening.json", block=False)
+def streams_p99(d: dict) -> str:
+    return f"{d['streams']['streams']['probe']['p99_ms']:.1f} ms"
+
+
+@rendering("hardening.store_sqlite", "store_throughput.json", block=False)
+def store_sqlite(d: dict) -> str:
+    return f"{d['engines']['SQLite (WAL)']['mcatune_trials_per_s']:,}"

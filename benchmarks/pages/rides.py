@@ -122,3 +122,16 @@ def retune(report: dict) -> str:
         retune_markdown(report) + f"\nShipped: {sum(report['shipped'].values())} of {len(report['shipped'])}"
         f" presets (kept the old one: {', '.join(kept) or 'none'}).\n\n" + provenance(report)
     )
+
+
+@rendering("rides.clrn_worst_mf", "ride_set_clrn_k05.json", block=False)
+def clrn_worst_mf(d: dict) -> str:
+    return str(d["worst_MF"])
+
+
+@rendering("rides.retune_pairs", "retune_defaults.json", block=False)
+def retune_pairs(report: dict) -> str:
+    total = len(report["new"]) * len(next(iter(report["new"].values())))
+    return "; ".join(
+        f"{c['old']} → {c['new']} of {total} at k = {k}" for k, c in report["pairs_at_MF_ge_14"].items()
+    )
