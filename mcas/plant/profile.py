@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mcas.errors import names
+from mcas.errors import FieldError, names
+from mcas.plant.kinematics import Kinematics, kinematics_from_mapping, kr500_1
 
 EE_COORDINATES = ("x_E", "y_E", "z_E", "phi_E", "theta_E", "psi_E")
 
@@ -61,6 +62,11 @@ class PlantProfile:
     pitch_margin: float = 0.9
     rsi_cycle: float = 0.012
     limits: WorkspaceLimits = field(default_factory=WorkspaceLimits)
+    robot: Kinematics = field(default_factory=kr500_1)
+    """The kinematic plant that drives the cabin (``robot:`` block; the KR 500-1 shipped)."""
+    require_drivable: bool = True
+    """A ride the robot cannot drive is infeasible (the KRSS check, thesis 4.7); False only for the
+    thesis comparison, which judges C1* on the box columns alone."""
     assumptions: tuple[str, ...] = (
         "plant: workspace box (x_E, y_E in [-3.2, 3.2] m, z_E in [1.8, 2.8] m, phi_E, theta_E in "
         "[-0.5, 0.5] rad, psi_E and alpha in [-pi, pi]) is an mcatune default, not the thesis's "
@@ -119,6 +125,12 @@ def plant_profile_from_mapping(data: Mapping[str, Any]) -> PlantProfile:
             kwargs[key] = str(value)
         elif key == "compensate_centripetal":
             kwargs[key] = bool(value)
+        elif key == "require_drivable":
+            if not isinstance(value, bool):
+                raise FieldError(f"plant.{key}", f"expected true or false, got {value!r}")
+            kwargs[key] = value
+        elif key == "robot":
+            kwargs[key] = kinematics_from_mapping(value, "plant.robot")
         else:
             kwargs[key] = float(value)
     return PlantProfile(**kwargs)

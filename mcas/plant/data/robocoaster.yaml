@@ -19,3 +19,20 @@ limits:
   psi_E: [-3.141592653589793, 3.141592653589793]
   alpha: [-3.141592653589793, 3.141592653589793]
   tilt_max: 0.5235987755982988     # rad, 30 deg (Aubert effect, C2)
+# The robot (thesis 3.1): KUKA KR 500-1, standard Denavit-Hartenberg table of the FreeCAD robot
+# workbench, src/Mod/Robot/Lib/Kuka/kr500_1.csv (joint angle = theta + rot_dir*q; limits on q).
+robot:
+  kind: serial
+  name: KUKA KR 500-1
+  source: FreeCAD robot workbench, src/Mod/Robot/Lib/Kuka/kr500_1.csv
+  #     a[mm] alpha[deg] d[mm] theta[deg] rot_dir q_max[deg] q_min[deg] qd_max[deg/s]
+  dh:
+    - [500,  -90, 1045,    0, -1,  185, -185, 156]
+    - [1300,   0,    0,    0,  1,   35, -155, 156]
+    - [55,    90,    0,  -90,  1,  154, -130, 156]
+    - [0,    -90, -1025,   0,  1,  350, -350, 330]
+    - [0,     90,    0,    0,  1,  130, -130, 330]
+    - [0,    180, -300,  180,  1,  350, -350, 615]
+  qdd_max: [300, 300, 300, 600, 600, 1000]   # deg/s^2, mcatune default (not in the KUKA table)
+  q_start: [0, -21.37, -24.26, 0, 45.63, 0]  # deg, thesis eq. 3.1
+  flange_to_ee: [0, 0, 0]                    # mm, EE origin in the flange frame (K_E = flange frame)

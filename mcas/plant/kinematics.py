@@ -1,0 +1,532 @@
+"""The robot that moves the cabin: a serial chain from a standard Denavit-Hartenberg table (thesis 3.1).
+
+The thesis's robot is a KUKA KR500/1 TÜV Robocoaster; it starts at the axis values of eq. 3.1 with
+the EE at eq. 3.2, K_E's X_E down, Z_E forward (radially out), Y_E left (3.2.2), and the
+controller receives axis value sets every 12 ms (3.1).  The shipped table (``data/robocoaster.yaml``,
+``robot:``) is the KR 500-1 of the FreeCAD robot workbench, ``src/Mod/Robot/Lib/Kuka/kr500_1.csv``.
+
+Conventions (standard DH, as the table): link i is T_i = Rz(θ_i)·Tz(d_i)·Tx(a_i)·Rx(α_i) with the
+joint angle θ_i = theta_i + rot_dir_i·q_i; the axis ranges, speeds and accelerations are on q.
+Internally everything is SI (m, rad, rad/s); the controller's convention (A1..A6 in degrees) is
+``degrees``/``radians``.  The EE frame K_E is the flange frame moved by ``flange_to_ee``.
+
+``forward`` is the chain's product; ``inverse`` the closed-form solution of a chain with a spherical
+wrist (axes 4-6 intersect; the KUKA family: d2 = d3 = 0, α2 = 0, |α1| = |α3| = |α4| = |α5| = 90°,
+a4 = a5 = a6 = d5 = 0): the wrist centre gives A1 (front branch) and the planar A2/A3 triangle, the
+rest of the rotation gives A4-A6.  Of the two elbow and two wrist branches it takes the one nearest
+the previous axis values (2π-unwrapped), so a ride followed from ``q_start`` (eq. 3.1) stays on
+eq. 3.1's configuration.  At a wrist singularity (sin θ5 = 0) the A4/A6 split is not determined:
+A4 is held at its previous value and A6 takes the rest, so the history stays continuous.
+
+The kinematic plant is selected by the profile (``robot.kind``, :data:`KINEMATICS_KINDS`); anything
+with the :class:`Kinematics` members (a hexapod, say) can stand in without touching MCAs or criteria.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from typing import Any, Protocol
+
+import numpy as np
+
+from mcas.errors import FieldError
+from mcas.kernels import compiled
+
+REACHABLE = 0
+"""``inverse`` status: the pose is reachable and the wrist regular."""
+WRIST_SINGULAR = 1
+"""``inverse`` status bit: sin θ5 = 0, A4 held, A6 takes the rest of the rotation."""
+OUT_OF_REACH = 2
+"""``inverse`` status bit: the wrist centre is beyond the arm's stretch (or inside its fold); the axes
+are those of the nearest stretched/folded arm."""
+
+SINGULAR_EPS = 1e-12
+"""|sin θ5| below which the wrist counts as exactly singular (A4 held)."""
+
+EE_START_ORIENTATION = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+"""K_E at the start pose in K_0 (3.2.2): columns X_E = −Z_0 (down), Y_E = Y_0 (left), Z_E = X_0 (forward)."""
+
+
+def degrees(q: Any) -> np.ndarray:
+    """Axis values in the controller's convention (degrees) from radians."""
+    return np.rad2deg(np.asarray(q, dtype=float))
+
+
+def radians(q_deg: Any) -> np.ndarray:
+    """Axis values in radians from the controller's degrees."""
+    return np.deg2rad(np.asarray(q_deg, dtype=float))
+
+
+class Kinematics(Protocol):
+    """What the plant needs from a kinematic plant: the axes of an EE pose history and their limits.
+
+    Limits are arrays over the axes in SI (rad, rad/s, rad/s² for revolute axes); ``axis_unit`` is
+    the unit the reports use ("deg" for revolute axes) and ``to_report_unit`` converts to it.
+    """
+
+    kind: str
+    name: str
+    axis_names: tuple[str, ...]
+    axis_unit: str
+    q_min: np.ndarray
+    q_max: np.ndarray
+    qd_max: np.ndarray
+    qdd_max: np.ndarray
+    assumptions: tuple[str, ...]
+
+    def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Q (n, axes), status (n,), reach margin (n,) in m) of an EE pose history (n, 6)."""
+
+    def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(P (n, 3), Rs (n, 3, 3)) of the EE for axis values Q."""
+
+    def to_report_unit(self, q: np.ndarray) -> np.ndarray:
+        """Axis values (or rates, accelerations) in ``axis_unit``."""
+
+
+@dataclass(frozen=True)
+class SerialRobot:
+    """A 6-axis serial robot from a standard DH table (internally m, rad, rad/s, rad/s²).
+
+    ``dh`` rows are (a, alpha, d, theta, rot_dir) per axis; ``q_start`` is the start pose (eq. 3.1);
+    ``flange_to_ee`` the EE origin in the flange frame (m), ``flange_to_ee_rotation`` K_E's axes in
+    the flange frame (row-major 3×3; identity: K_E is the flange frame).
+    """
+
+    name: str
+    dh: tuple[tuple[float, float, float, float, float], ...]
+    q_min: tuple[float, ...]
+    q_max: tuple[float, ...]
+    qd_max: tuple[float, ...]
+    qdd_max: tuple[float, ...]
+    q_start: tuple[float, ...]
+    flange_to_ee: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    flange_to_ee_rotation: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    source: str = ""
+    assumptions: tuple[str, ...] = ()
+    kind: str = "serial"
+    axis_names: tuple[str, ...] = ("A1", "A2", "A3", "A4", "A5", "A6")
+    axis_unit: str = "deg"
+
+    def __post_init__(self) -> None:
+        check_spherical_wrist(self.dh)
+
+    @cached_property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(dh (6, 5), flange->EE rotation (3, 3), flange->EE offset (3,)) for the compiled kernels."""
+        rotation = np.array(self.flange_to_ee_rotation, dtype=float).reshape(3, 3)
+        return np.array(self.dh, dtype=float), rotation, np.array(self.flange_to_ee, dtype=float)
+
+    def limit(self, name: str) -> np.ndarray:
+        return np.array(getattr(self, name), dtype=float)
+
+    def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        dh, R_fe, p_fe = self.arrays
+        return _axes_kernel(dh, R_fe, p_fe, np.ascontiguousarray(poses, dtype=float),
+                            np.array(self.q_start, dtype=float), EE_START_ORIENTATION)
+
+    def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return forward_many(self, Q)
+
+    def to_report_unit(self, q: np.ndarray) -> np.ndarray:
+        return degrees(q)
+
+
+def check_spherical_wrist(dh: tuple[tuple[float, ...], ...], where: str = "robot.dh") -> None:
+    """Refuse a DH table the closed-form inverse does not solve (a FieldError naming the entry)."""
+    if len(dh) != 6 or any(len(row) != 5 for row in dh):
+        raise FieldError(where, "a serial robot needs 6 rows of (a, alpha, d, theta, rot_dir)")
+    zero = {(1, 2): "d", (2, 2): "d", (3, 0): "a", (4, 0): "a", (4, 2): "d", (5, 0): "a"}
+    for (i, j), name in zero.items():
+        if abs(dh[i][j]) > 1e-12:
+            raise FieldError(f"{where}.{i}.{name}", "must be 0 for the spherical-wrist inverse kinematics")
+    if abs(dh[1][1]) > 1e-12:
+        raise FieldError(f"{where}.1.alpha", "must be 0 (A2 and A3 parallel)")
+    for i in (0, 2, 3, 4):
+        if abs(abs(dh[i][1]) - math.pi / 2) > 1e-9:
+            raise FieldError(f"{where}.{i}.alpha", "must be +-90 deg for the spherical-wrist inverse")
+    for i, row in enumerate(dh):
+        if row[4] not in (1.0, -1.0):
+            raise FieldError(f"{where}.{i}.rot_dir", f"must be 1 or -1, got {row[4]!r}")
+    if abs(dh[1][0]) < 1e-9 or abs(dh[2][0]) + abs(dh[3][2]) < 1e-9:
+        raise FieldError(f"{where}.1.a", "the arm's links (a2 and a3/d4) must have length")
+
+
+# --- compiled kernels
+
+
+@compiled
+def _link(dh, i, q, out):
+    """Homogeneous 4×4 of DH link i at axis value q (joint angle theta + rot_dir·q) into ``out``."""
+    a, alpha, d = dh[i, 0], dh[i, 1], dh[i, 2]
+    th = dh[i, 3] + dh[i, 4] * q
+    ct, st, ca, sa = math.cos(th), math.sin(th), math.cos(alpha), math.sin(alpha)
+    out[0, 0], out[0, 1], out[0, 2], out[0, 3] = ct, -st * ca, st * sa, a * ct
+    out[1, 0], out[1, 1], out[1, 2], out[1, 3] = st, ct * ca, -ct * sa, a * st
+    out[2, 0], out[2, 1], out[2, 2], out[2, 3] = 0.0, sa, ca, d
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@compiled
+def _forward_into(dh, R_fe, p_fe, q, p_out, R_out):
+    """EE position and K_E rotation in K_0 for axis values q (rad): T = T_1⋯T_6 · T_flange→EE."""
+    T = np.eye(4)
+    L = np.empty((4, 4))
+    for i in range(6):
+        _link(dh, i, q[i], L)
+        T = T @ L
+    for r in range(3):
+        p_out[r] = T[r, 3] + T[r, 0] * p_fe[0] + T[r, 1] * p_fe[1] + T[r, 2] * p_fe[2]
+        for c in range(3):
+            R_out[r, c] = T[r, 0] * R_fe[0, c] + T[r, 1] * R_fe[1, c] + T[r, 2] * R_fe[2, c]
+
+
+@compiled
+def _forward_many_kernel(dh, R_fe, p_fe, Q):
+    n = Q.shape[0]
+    P = np.empty((n, 3))
+    Rs = np.empty((n, 3, 3))
+    for k in range(n):
+        _forward_into(dh, R_fe, p_fe, Q[k], P[k], Rs[k])
+    return P, Rs
+
+
+@compiled
+def _near(x, ref):
+    """x shifted by a multiple of 2π to lie nearest ``ref``."""
+    return x + 2.0 * math.pi * math.floor((ref - x) / (2.0 * math.pi) + 0.5)
+
+
+@compiled
+def _geometry(dh):
+    """Per-robot constants of the inverse: sin/cos of every α (12), a2, L, β, e (see ``_inverse_into``)."""
+    g = np.empty(16)
+    for i in range(6):
+        g[2 * i], g[2 * i + 1] = math.sin(dh[i, 1]), math.cos(dh[i, 1])
+    e = dh[3, 2] * g[4]
+    g[12] = math.hypot(dh[2, 0], e)
+    g[13] = math.atan2(e, dh[2, 0])
+    g[14] = abs(dh[1, 0]) + g[12]
+    g[15] = abs(abs(dh[1, 0]) - g[12])
+    return g
+
+
+@compiled
+def _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, q_out):
+    """Closed-form IK of the spherical-wrist chain, branch nearest ``q_prev``; returns (status, reach).
+
+    ``reach`` is the wrist centre's margin to the arm's stretch (and fold) in m, < 0 out of reach.
+    Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
+    """
+    status = 0
+    # flange rotation R_f = R·R_feᵀ (only its columns 1, 2 and row 2 are needed below, but all are cheap)
+    f00 = R[0, 0] * R_fe[0, 0] + R[0, 1] * R_fe[0, 1] + R[0, 2] * R_fe[0, 2]
+    f01 = R[0, 0] * R_fe[1, 0] + R[0, 1] * R_fe[1, 1] + R[0, 2] * R_fe[1, 2]
+    f02 = R[0, 0] * R_fe[2, 0] + R[0, 1] * R_fe[2, 1] + R[0, 2] * R_fe[2, 2]
+    f10 = R[1, 0] * R_fe[0, 0] + R[1, 1] * R_fe[0, 1] + R[1, 2] * R_fe[0, 2]
+    f11 = R[1, 0] * R_fe[1, 0] + R[1, 1] * R_fe[1, 1] + R[1, 2] * R_fe[1, 2]
+    f12 = R[1, 0] * R_fe[2, 0] + R[1, 1] * R_fe[2, 1] + R[1, 2] * R_fe[2, 2]
+    f20 = R[2, 0] * R_fe[0, 0] + R[2, 1] * R_fe[0, 1] + R[2, 2] * R_fe[0, 2]
+    f21 = R[2, 0] * R_fe[1, 0] + R[2, 1] * R_fe[1, 1] + R[2, 2] * R_fe[1, 2]
+    f22 = R[2, 0] * R_fe[2, 0] + R[2, 1] * R_fe[2, 1] + R[2, 2] * R_fe[2, 2]
+    # wrist centre W = p_f − d6·z5 with p_f = p − R_f·p_fe and z5 = R_f·(0, sin α6, cos α6)
+    d6, s6, c6 = dh[5, 2], geo[10], geo[11]
+    W0 = p[0] - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2]) - d6 * (f01 * s6 + f02 * c6)
+    W1 = p[1] - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2]) - d6 * (f11 * s6 + f12 * c6)
+    W2 = p[2] - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2]) - d6 * (f21 * s6 + f22 * c6)
+    tp0 = dh[0, 3] + dh[0, 4] * q_prev[0]
+    tp1 = dh[1, 3] + dh[1, 4] * q_prev[1]
+    tp2 = dh[2, 3] + dh[2, 4] * q_prev[2]
+    tp3 = dh[3, 3] + dh[3, 4] * q_prev[3]
+    tp4 = dh[4, 3] + dh[4, 4] * q_prev[4]
+    tp5 = dh[5, 3] + dh[5, 4] * q_prev[5]
+    # A1: front branch, the arm plane through Z_0 and W
+    t1 = tp0 if math.hypot(W0, W1) < 1e-12 else _near(math.atan2(W1, W0), tp0)
+    c1, s1 = math.cos(t1), math.sin(t1)
+    sa1, ca1 = geo[0], geo[1]
+    # W in frame 1 (R1 = Rz(θ1)·Rx(α1)): its x and y; z is 0 (d2 = d3 = 0)
+    v0, v1, v2 = W0 - dh[0, 0] * c1, W1 - dh[0, 0] * s1, W2 - dh[0, 2]
+    wx = c1 * v0 + s1 * v1
+    wy = -s1 * ca1 * v0 + c1 * ca1 * v1 + sa1 * v2
+    # A2/A3: the triangle of a2 and L = |(a3, d4·sin α3)|, γ = θ3 − β
+    a2, L, beta = dh[1, 0], geo[12], geo[13]
+    rho = math.hypot(wx, wy)
+    reach = min(geo[14] - rho, rho - geo[15])
+    cg = (rho * rho - a2 * a2 - L * L) / (2.0 * a2 * L)
+    if cg > 1.0 or cg < -1.0:
+        status |= 2
+        cg = min(1.0, max(-1.0, cg))
+    g = math.acos(cg)
+    if _near(tp2 - beta, 0.0) < 0.0:
+        g = -g
+    t3 = _near(g + beta, tp2)
+    t2 = _near(math.atan2(wy, wx) - math.atan2(L * math.sin(g), a2 + L * math.cos(g)), tp1)
+    # R3 = Rz(θ1)Rx(α1)·Rz(θ2 + θ3)Rx(α3) (α2 = 0)
+    c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
+    sa3, ca3 = geo[4], geo[5]
+    # B = Rz(θ23)·Rx(α3); R1 = Rz(θ1)·Rx(α1)
+    b00, b01, b02 = c23, -s23 * ca3, s23 * sa3
+    b10, b11, b12 = s23, c23 * ca3, -c23 * sa3
+    b20, b21, b22 = 0.0, sa3, ca3
+    r00, r01, r02 = c1, -s1 * ca1, s1 * sa1
+    r10, r11, r12 = s1, c1 * ca1, -c1 * sa1
+    r20, r21, r22 = 0.0, sa1, ca1
+    m00 = r00 * b00 + r01 * b10 + r02 * b20
+    m01 = r00 * b01 + r01 * b11 + r02 * b21
+    m02 = r00 * b02 + r01 * b12 + r02 * b22
+    m10 = r10 * b00 + r11 * b10 + r12 * b20
+    m11 = r10 * b01 + r11 * b11 + r12 * b21
+    m12 = r10 * b02 + r11 * b12 + r12 * b22
+    m20 = r20 * b00 + r21 * b10 + r22 * b20
+    m21 = r20 * b01 + r21 * b11 + r22 * b21
+    m22 = r20 * b02 + r21 * b12 + r22 * b22
+    # G = R_f·Rx(α6)ᵀ: columns g0 = f0, g1 = c6·f1 + s6·f2, g2 = −s6·f1 + c6·f2
+    g00, g10, g20 = f00, f10, f20
+    g01, g11, g21 = c6 * f01 + s6 * f02, c6 * f11 + s6 * f12, c6 * f21 + s6 * f22
+    g02, g12, g22 = -s6 * f01 + c6 * f02, -s6 * f11 + c6 * f12, -s6 * f21 + c6 * f22
+    # M = R3ᵀ·G = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5)Rz(θ6) (columns 1 of rows 0, 1 are not needed)
+    M00 = m00 * g00 + m10 * g10 + m20 * g20
+    M02 = m00 * g02 + m10 * g12 + m20 * g22
+    M10 = m01 * g00 + m11 * g10 + m21 * g20
+    M12 = m01 * g02 + m11 * g12 + m21 * g22
+    M20 = m02 * g00 + m12 * g10 + m22 * g20
+    M21 = m02 * g01 + m12 * g11 + m22 * g21
+    M22 = m02 * g02 + m12 * g12 + m22 * g22
+    s4, s5 = geo[6], geo[8]
+    c5 = -M22 * s4 * s5
+    r5 = math.hypot(M02, M12)
+    if r5 < SINGULAR_EPS:
+        # θ5 = 0 or π: A4 held, A6 from N = (Rz(θ4)Rx(α4)Rz(θ5)Rx(α5))ᵀ·M = Rz(θ6)
+        status |= 1
+        t4 = tp3
+        t5 = _near(math.atan2(0.0, c5), tp4)
+        c4, sn4, cc5, sn5 = math.cos(t4), math.sin(t4), math.cos(t5), math.sin(t5)
+        ca4, ca5 = geo[7], geo[9]
+        # columns 0 and 1 of A = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5): A·e0 and A·e1
+        # Rz(θ5)Rx(α5)·e0 = (c5, s5, 0); ·e1 = (−s5·ca5, c5·ca5, sa5)
+        x0, x1, x2 = cc5, sn5, 0.0
+        y0, y1, y2 = -sn5 * ca5, cc5 * ca5, s5
+        # Rx(α4)·(u0, u1, u2) = (u0, ca4·u1 − s4·u2, s4·u1 + ca4·u2); then Rz(θ4)
+        x1, x2 = ca4 * x1 - s4 * x2, s4 * x1 + ca4 * x2
+        y1, y2 = ca4 * y1 - s4 * y2, s4 * y1 + ca4 * y2
+        a0x, a1x, a2x = c4 * x0 - sn4 * x1, sn4 * x0 + c4 * x1, x2
+        a0y, a1y, a2y = c4 * y0 - sn4 * y1, sn4 * y0 + c4 * y1, y2
+        n00 = a0x * M00 + a1x * M10 + a2x * M20
+        n10 = a0y * M00 + a1y * M10 + a2y * M20
+        t6 = _near(math.atan2(n10, n00), tp5)
+    else:
+        # σ = +1 branch; σ = −1 is θ4 + π, −θ5, θ6 + π: take the one nearest the previous axes
+        t5 = math.atan2(r5, c5)
+        t4 = math.atan2(s5 * M12, s5 * M02)
+        t6 = math.atan2(-s4 * M21, s4 * M20)
+        a4, a5, a6 = _near(t4, tp3), _near(t5, tp4), _near(t6, tp5)
+        b4, b5, b6 = _near(t4 + math.pi, tp3), _near(-t5, tp4), _near(t6 + math.pi, tp5)
+        if abs(b4 - tp3) + abs(b5 - tp4) + abs(b6 - tp5) < abs(a4 - tp3) + abs(a5 - tp4) + abs(a6 - tp5):
+            t4, t5, t6 = b4, b5, b6
+        else:
+            t4, t5, t6 = a4, a5, a6
+    q_out[0] = (t1 - dh[0, 3]) * dh[0, 4]
+    q_out[1] = (t2 - dh[1, 3]) * dh[1, 4]
+    q_out[2] = (t3 - dh[2, 3]) * dh[2, 4]
+    q_out[3] = (t4 - dh[3, 3]) * dh[3, 4]
+    q_out[4] = (t5 - dh[4, 3]) * dh[4, 4]
+    q_out[5] = (t6 - dh[5, 3]) * dh[5, 4]
+    return status, reach
+
+
+@compiled
+def _bryant_times(phi, theta, psi, R0, out):
+    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) times R0 into ``out``."""
+    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
+    m00, m01, m02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
+    m10, m11, m12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
+    m20, m21, m22 = -st, ct * sf, ct * cf
+    for c in range(3):
+        out[0, c] = m00 * R0[0, c] + m01 * R0[1, c] + m02 * R0[2, c]
+        out[1, c] = m10 * R0[0, c] + m11 * R0[1, c] + m12 * R0[2, c]
+        out[2, c] = m20 * R0[0, c] + m21 * R0[1, c] + m22 * R0[2, c]
+
+
+@compiled
+def _axes_kernel(dh, R_fe, p_fe, poses, q_start, R0):
+    """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Q, status, reach)."""
+    n = poses.shape[0]
+    geo = _geometry(dh)
+    Q = np.empty((n, 6))
+    status = np.empty(n, dtype=np.int64)
+    reach = np.empty(n)
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    q_prev = q_start.copy()
+    for k in range(n):
+        _bryant_times(poses[k, 3], poses[k, 4], poses[k, 5], R0, R)
+        p[0], p[1], p[2] = poses[k, 0], poses[k, 1], poses[k, 2]
+        s, m = _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, Q[k])
+        status[k] = s
+        reach[k] = m
+        for i in range(6):
+            q_prev[i] = Q[k, i]
+    return Q, status, reach
+
+
+# --- public API
+
+
+def forward(robot: SerialRobot, q: Any) -> tuple[np.ndarray, np.ndarray]:
+    """EE position (3,) in K_0 [m] and K_E rotation (3, 3) for axis values q (6,) in rad."""
+    dh, R_fe, p_fe = robot.arrays
+    p, R = np.empty(3), np.empty((3, 3))
+    _forward_into(dh, R_fe, p_fe, np.ascontiguousarray(q, dtype=float), p, R)
+    return p, R
+
+
+def forward_many(robot: SerialRobot, Q: Any) -> tuple[np.ndarray, np.ndarray]:
+    """EE positions (n, 3) and rotations (n, 3, 3) for axis values Q (n, 6) in rad."""
+    dh, R_fe, p_fe = robot.arrays
+    return _forward_many_kernel(dh, R_fe, p_fe, np.ascontiguousarray(np.atleast_2d(Q), dtype=float))
+
+
+def ee_pose_to_matrix(pose6: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Position and K_E rotation of a plant EE pose row [x_E, y_E, z_E, φ_E, θ_E, ψ_E].
+
+    The position is absolute in K_0; the angles are the cabin's Bryant angles (eq. 3.3), the
+    rotation of K_E relative to its start pose, so ⁰R_E = Rz(ψ)·Ry(θ)·Rx(φ)·⁰R_E(0) with ⁰R_E(0)
+    = :data:`EE_START_ORIENTATION` (K_E is fixed in the cabin, K_S = K_0 at the start).
+    """
+    pose = np.asarray(pose6, dtype=float)
+    R = np.empty((3, 3))
+    _bryant_times(float(pose[3]), float(pose[4]), float(pose[5]), EE_START_ORIENTATION, R)
+    return pose[:3].copy(), R
+
+
+def inverse(robot: SerialRobot, p: Any, R: Any, q_prev: Any) -> tuple[np.ndarray, int]:
+    """Axis values (6,) rad reaching EE position p and K_E rotation R, on the branch nearest ``q_prev``.
+
+    Status: :data:`REACHABLE`, or the bits :data:`WRIST_SINGULAR` / :data:`OUT_OF_REACH`.
+    """
+    dh, R_fe, p_fe = robot.arrays
+    q = np.empty(6)
+    p, R, q_prev = (np.ascontiguousarray(a, dtype=float) for a in (p, R, q_prev))
+    status, _ = _inverse_into(dh, _geometry(dh), R_fe, p_fe, p, R, q_prev, q)
+    return q, int(status)
+
+
+def axes_from_poses(robot: SerialRobot, poses: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Axis values Q (n, 6) rad and status (n,) of a whole EE pose history (n, 6), from ``q_start``."""
+    Q, status, _ = robot.solve(np.atleast_2d(poses))
+    return Q, status
+
+
+# --- profile block
+
+KR500_1_SOURCE = "FreeCAD robot workbench, src/Mod/Robot/Lib/Kuka/kr500_1.csv (KUKA KR 500-1, standard DH)"
+
+ROBOT_ASSUMPTIONS = (
+    "robot: KUKA KR 500-1 from the FreeCAD robot workbench table kr500_1.csv (standard DH, axis ranges "
+    "and speeds); the Robocoaster's TUeV settings may restrict them further (not in the thesis)",
+    "robot: axis acceleration limits are an mcatune default (not in the KUKA table nor the thesis)",
+    "robot: K_E is the flange frame (no tool offset); FK(eq. 3.1) lands 10 mm from eq. 3.2 with K_E's "
+    "orientation",
+    "robot: inverse kinematics on the front, eq. 3.1 branch (nearest previous axes); at a wrist "
+    "singularity (A5 = 0) A4 is held and A6 takes the rest",
+)
+
+
+def _floats(value: Any, n: int, where: str) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise FieldError(where, f"expected {n} numbers, got {value!r}") from None
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise FieldError(where, f"expected {n} finite numbers, got {value!r}")
+    return out
+
+
+def serial_robot_from_mapping(data: Mapping[str, Any], where: str = "robot") -> SerialRobot:
+    """A :class:`SerialRobot` from the profile's ``robot`` block (lengths mm, angles deg, as the table).
+
+    ``dh`` rows: [a mm, alpha deg, d mm, theta deg, rot_dir, q_max deg, q_min deg, qd_max deg/s];
+    ``qdd_max`` deg/s² per axis; ``q_start`` deg (eq. 3.1); ``flange_to_ee`` mm;
+    ``flange_to_ee_rotation`` 3×3 rows.
+    """
+    unknown = sorted(set(data) - {"kind", "name", "source", "dh", "qdd_max", "q_start", "flange_to_ee",
+                                  "flange_to_ee_rotation", "assumptions"})
+    if unknown:
+        raise FieldError(f"{where}.{unknown[0]}", "unknown robot field")
+    rows = data.get("dh")
+    if not isinstance(rows, (list, tuple)) or len(rows) != 6:
+        raise FieldError(f"{where}.dh", "expected 6 rows [a, alpha, d, theta, rot_dir, q_max, q_min, qd_max]")
+    table = [_floats(row, 8, f"{where}.dh.{i}") for i, row in enumerate(rows)]
+    for i, row in enumerate(table):
+        if not row[6] < row[5]:
+            raise FieldError(f"{where}.dh.{i}", "q_min must be below q_max")
+        if not row[7] > 0:
+            raise FieldError(f"{where}.dh.{i}", "axis speed qd_max must be > 0")
+    dh = tuple((r[0] / 1000.0, math.radians(r[1]), r[2] / 1000.0, math.radians(r[3]), r[4]) for r in table)
+    check_spherical_wrist(dh, f"{where}.dh")
+    qdd = _floats(data.get("qdd_max"), 6, f"{where}.qdd_max")
+    if not all(v > 0 for v in qdd):
+        raise FieldError(f"{where}.qdd_max", "axis accelerations must be > 0")
+    q_start = _floats(data.get("q_start"), 6, f"{where}.q_start")
+    rotation = _floats(np.ravel(data.get("flange_to_ee_rotation", np.eye(3))), 9,
+                       f"{where}.flange_to_ee_rotation")
+    Rm = np.array(rotation).reshape(3, 3)
+    if not np.allclose(Rm @ Rm.T, np.eye(3), atol=1e-9) or not np.linalg.det(Rm) > 0:
+        raise FieldError(f"{where}.flange_to_ee_rotation", "must be a rotation matrix (orthonormal, det +1)")
+    offset = _floats(data.get("flange_to_ee", (0.0, 0.0, 0.0)), 3, f"{where}.flange_to_ee")
+    rad = math.radians
+    return SerialRobot(
+        name=str(data.get("name", "robot")), dh=dh,
+        q_min=tuple(rad(r[6]) for r in table), q_max=tuple(rad(r[5]) for r in table),
+        qd_max=tuple(rad(r[7]) for r in table), qdd_max=tuple(rad(v) for v in qdd),
+        q_start=tuple(rad(v) for v in q_start), flange_to_ee=tuple(v / 1000.0 for v in offset),
+        flange_to_ee_rotation=rotation, source=str(data.get("source", "")),
+        assumptions=tuple(str(a) for a in data.get("assumptions", ROBOT_ASSUMPTIONS)))
+
+
+KINEMATICS_KINDS: dict[str, Callable[[Mapping[str, Any], str], Kinematics]] = {
+    "serial": serial_robot_from_mapping,
+}
+"""The kinematic plants a profile's ``robot.kind`` selects (a hexapod would add its builder here)."""
+
+
+def kinematics_from_mapping(data: Mapping[str, Any], where: str = "robot") -> Kinematics:
+    """The kinematic plant a profile's ``robot`` block describes (``kind`` selects it; default serial).
+
+    A serial block names only what it changes: the other keys come from the shipped KR 500-1.
+    """
+    if not isinstance(data, Mapping):
+        raise FieldError(where, f"expected a mapping, got {data!r}")
+    kind = str(data.get("kind", "serial"))
+    if kind not in KINEMATICS_KINDS:
+        raise FieldError(f"{where}.kind",
+                         f"unknown kinematics {kind!r}; known: {', '.join(KINEMATICS_KINDS)}")
+    if kind == "serial":
+        data = {**shipped_robot_block(), **data}
+    return KINEMATICS_KINDS[kind](data, where)
+
+
+@lru_cache(maxsize=1)
+def shipped_robot_block() -> dict[str, Any]:
+    """The packaged profile's ``robot`` block as parsed YAML (a user's block is read over it)."""
+    from importlib import resources
+
+    import yaml
+
+    text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
+    return dict(yaml.safe_load(text)["robot"])
+
+
+@lru_cache(maxsize=1)
+def kr500_1() -> SerialRobot:
+    """The shipped KUKA KR 500-1 (the packaged profile's ``robot`` block), parsed once."""
+    return serial_robot_from_mapping(shipped_robot_block())
+
+
+def robot_from_profile(profile: Any) -> Kinematics:
+    """The kinematic plant a :class:`~mcas.plant.profile.PlantProfile` describes."""
+    return profile.robot
