@@ -20,6 +20,7 @@ import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
     from mcas.plant.profile import PlantProfile
+    from mcas.plant.robot_check import RobotCheck
     from mcas.tracks.track import Track
 
 G = 9.81
@@ -115,7 +116,8 @@ class SimulatedMotion:
     Head quantities are in the head frame K_Ps (full nonlinear specific force,
     eq. 3.7-3.8); angular velocities are body rates of K_S obtained from the
     Bryant-angle rates by inverting eq. 3.4-3.5.  ``ee_pose`` columns are
-    ``[x_E, y_E, z_E, φ_E, θ_E, ψ_E]`` in K_0.
+    ``[x_E, y_E, z_E, φ_E, θ_E, ψ_E]`` in K_0; ``robot`` the robot's axis histories and whether it
+    can drive the ride (the KRSS check, ``mcas.plant.robot_check``).
     """
 
     target: Target
@@ -142,6 +144,7 @@ class SimulatedMotion:
     mca_name: str = ""
     internals: Mapping[str, np.ndarray] = field(default_factory=dict)
     assumptions: tuple[str, ...] = ()
+    robot: RobotCheck | None = None
 
     EE_POSE_COLUMNS = ("x_E", "y_E", "z_E", "phi_E", "theta_E", "psi_E")
 

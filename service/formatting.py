@@ -76,7 +76,9 @@ def ride_report(ride: Any) -> str:
             f"  good criterion         lambda1* = {gc['lambda1']:.4g}  lambda2* = {gc['lambda2']:.4g}",
             f"  normalized good crit.  lambda1& = {ngc['lambda1']:.4g}  lambda2& = {ngc['lambda2']:.4g}",
             "  penalties  " + "  ".join(f"{k}={v:.3g}" for k, v in d["penalties"].items()),
-            f"  runtime {d['runtime_s'] * 1e3:.1f} ms", "", "Assumptions in force:"]
+            f"  runtime {d['runtime_s'] * 1e3:.1f} ms", "",
+            ride.motion.robot.text() + ("" if ride.feasible else "  => INFEASIBLE for the tuner"), "",
+            "Assumptions in force:"]
     out += [f"  - {a}" for a in d["assumptions"]]
     return "\n".join(out)
 

@@ -42,9 +42,17 @@ class ScoredRide:
     report: criteria.CriteriaReport
     runtime_s: float
 
+    @property
+    def feasible(self) -> bool:
+        """What the tuner ranks on: G1 (C1*) and, unless the plant profile waives it, drivable."""
+        return bool(self.report.G[0]) and not self.motion.robot.blocks
+
     def report_dict(self, *assumptions: str) -> dict[str, Any]:
-        """The criteria report with the runtime and every assumption in force (ride first)."""
+        """The criteria report with the robot check, the runtime and every assumption (ride first)."""
         rep = self.report.as_dict()
+        rep["robot"] = self.motion.robot.as_dict()
+        rep["drivable"] = self.motion.robot.feasible
+        rep["feasible"] = self.feasible
         rep["runtime_s"] = self.runtime_s
         rep["assumptions"] = list(dict.fromkeys([*self.motion.assumptions, *rep.get("assumptions", []),
                                                  *assumptions]))
@@ -56,9 +64,12 @@ class ScoredRide:
                 "params": dataclasses.asdict(self.params), **self.report_dict()}
 
     def series(self) -> dict[str, Any]:
-        """The time histories of :data:`SERIES_CHANNELS` and the end-effector pose, as lists."""
+        """The time histories of :data:`SERIES_CHANNELS`, the end-effector pose and the robot's axes
+        (``axes_deg``, columns A1..A6 in degrees), as lists."""
         out = {name: getattr(self.motion, name).tolist() for name in SERIES_CHANNELS}
         out["ee_pose"] = self.motion.ee_pose.tolist()
+        robot = self.motion.robot
+        out["axes_deg"] = robot.robot.to_report_unit(robot.Q).tolist()
         return out
 
 

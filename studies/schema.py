@@ -85,6 +85,7 @@ trial = Table(
     Column("runtime_s", Float, nullable=True),
     _created_at(),
     Column("rides", JSON(none_as_null=True), nullable=True),  # a ride set's per-ride results; else NULL
+    Column("drivable", Boolean, nullable=True),  # the robot check of the ride(s); NULL before it existed
 )
 
 checkpoint = Table(

@@ -383,7 +383,8 @@ class Store:
                     row = {"study_id": study_id, "batch": tr.get("batch", batch), "created_at": t}
                     row.update({k: tr.get(k) for k in ("number", "params", "status", "error", "cost",
                                                        "MF", "G1", "G2", "G3", "G4", "k_S", "k_a",
-                                                       "e_f_sh", "runtime_s", "rides", *PENALTY_COLUMNS)})
+                                                       "e_f_sh", "runtime_s", "rides", "drivable",
+                                                       *PENALTY_COLUMNS)})
                     row["feasible"] = bool(tr.get("feasible", False))
                     rows.append(row)
                 conn.execute(insert(trial), rows)

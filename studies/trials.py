@@ -40,18 +40,20 @@ class RideResult(BaseModel):
     k_S: float | None = None
     k_a: float | None = None
     e_f_sh: float | None = None
+    drivable: bool | None = None
 
     @classmethod
     def of(cls, track: str, ev: Any) -> RideResult:
         """The record of one ride's :class:`~tuner.cost.Evaluation` (non-finite numbers as null)."""
         return cls(track=track, status=ev.status, error=ev.error, cost=_finite(ev.cost), feasible=ev.feasible,
                    MF=ev.MF, G=None if ev.G is None else list(ev.G), k_S=_finite(ev.k_S),
-                   k_a=_finite(ev.k_a), e_f_sh=_finite(ev.e_f_sh))
+                   k_a=_finite(ev.k_a), e_f_sh=_finite(ev.e_f_sh), drivable=ev.drivable)
 
 
 class StoredTrial(BaseModel):
     """One evaluated candidate: its parameters, cost F (eq. 5.18), MF with the G1-G4 bits, the
-    penalties J_k, the scale factors k_S, k_a, e*_f,sh, its runtime, status and error; of a ride
+    penalties J_k, the scale factors k_S, k_a, e*_f,sh, whether the robot can drive it, its runtime,
+    status and error; of a ride
     set, those of the aggregate and each ride's in ``rides`` (None for a single-track study)."""
 
     model_config = ConfigDict(frozen=True, extra="ignore")
@@ -79,6 +81,8 @@ class StoredTrial(BaseModel):
     e_f_sh: float | None = None
     runtime_s: float | None = None
     rides: list[RideResult] | None = None
+    drivable: bool | None = None
+    """The robot can drive the ride (every ride of a set); None for failed or older trials."""
     batch: int | None = None
     created_at: dt.datetime | None = None
 
@@ -89,7 +93,7 @@ class StoredTrial(BaseModel):
         return cls(number=number, params=dict(ev.params), status=ev.status, error=ev.error,
                    cost=_finite(ev.cost), feasible=ev.feasible, MF=ev.MF, G1=G[0], G2=G[1], G3=G[2],
                    G4=G[3], k_S=_finite(ev.k_S), k_a=_finite(ev.k_a), e_f_sh=_finite(ev.e_f_sh),
-                   runtime_s=_finite(ev.runtime_s),
+                   runtime_s=_finite(ev.runtime_s), drivable=ev.drivable,
                    rides=[RideResult.of(n, r) for n, r in ev.rides] if ev.rides else None,
                    **{name: _finite(ev.penalties.get(name)) for name in PENALTY_COLUMNS})
 

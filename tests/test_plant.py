@@ -11,7 +11,7 @@ from mcas.blocks.rate_limiter import RateLimiterInputError, limit_rate_and_accel
 from mcas.motion import CylindricalMotion, G, MCAOutput, Target
 from mcas.plant import load_plant_profile, simulate_plant, write_rsi_csv
 from mcas.plant.robocoaster import PlantInputError, bryant_matrix
-from mcas.plant.rsi_export import RSI_HEADER, RsiExportError, read_rsi_csv, resample_pose
+from mcas.plant.rsi_export import POSE_HEADER, RSI_HEADER, RsiExportError, read_rsi_csv, resample_pose
 from mcas.tracks.track import Track
 
 TS = 0.0125
@@ -284,12 +284,13 @@ def test_rsi_resampling_rows_and_interpolated_values(moving, cycle, rows):
 def test_rsi_csv_round_trip(moving, tmp_path):
     m, _ = moving
     path = write_rsi_csv(m, tmp_path / "ride.csv", cycle=0.004)
-    assert path.read_text().splitlines()[0] == "t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],psi_E[rad]"
+    assert path.read_text().splitlines()[0] == ("t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],"
+                                                "psi_E[rad],A1[deg],A2[deg],A3[deg],A4[deg],A5[deg],A6[deg]")
     t, pose = read_rsi_csv(path)
     t_ref, pose_ref = resample_pose(m, 0.004)
     np.testing.assert_allclose(t, t_ref, atol=1e-9)
     np.testing.assert_allclose(pose, pose_ref, atol=1e-9)
-    assert pose.shape == (t.size, len(RSI_HEADER) - 1)
+    assert pose.shape == (t.size, len(POSE_HEADER) - 1)
 
 
 @pytest.mark.parametrize("cycle", [0.0, -0.004, float("nan"), "fast"])
@@ -303,8 +304,11 @@ def test_rsi_bad_cycle_is_rejected(moving, tmp_path, cycle):
 
 def test_rsi_reader_names_bad_row_and_column(tmp_path):
     path = tmp_path / "bad.csv"
-    path.write_text(",".join(RSI_HEADER) + "\n0,1,2,3,4,5,6\n0.012,1,2,oops,4,5,6\n")
+    path.write_text(",".join(POSE_HEADER) + "\n0,1,2,3,4,5,6\n0.012,1,2,oops,4,5,6\n")  # pose-only format
     with pytest.raises(RsiExportError, match=r"row 3, column z_E\[m\]"):
+        read_rsi_csv(path)
+    path.write_text(",".join(RSI_HEADER) + "\n0,1,2,3,4,5,6\n")
+    with pytest.raises(RsiExportError, match=r"row 2 has 7 columns, expected 13"):
         read_rsi_csv(path)
 
 

@@ -61,7 +61,9 @@ COST_ASSUMPTIONS = (
     "and is never a search variable",
     "cost: F = sum over k in {P, fsh, omega, omega_dot, sc, tr, Wo} of w_k*J_k (eq. 5.18); terms with "
     "w_k = 0 are left out (so an overflowed J_k = inf with weight 0 does not turn F into NaN)",
-    "cost: feasible = G1 (C1*: workspace box and tilt bound), the hard constraint of the archive ranking",
+    "cost: feasible = G1 (C1*: workspace box and tilt bound) and drivable (the robot check: reach, axis "
+    "ranges, speeds and accelerations; off only where the plant profile says require_drivable: false, "
+    "the thesis comparison), the hard constraint of the archive ranking",
     "cost: optional MF-first term w_MF*max(0, MF_target - MF) (not in eq. 5.18; weight 0 in the thesis "
     "presets, 1000 in the generated default and frontier presets, so a sweep cell maximises the "
     "well-tuned index first and the thesis's penalties rank parameter sets within one MF level)",
@@ -334,6 +336,10 @@ class Evaluation:
     """k_S1 = k_S/k, what the MCA itself adds to the outer scale (eq. 5.15)."""
     rides: tuple[tuple[str, Evaluation], ...] = ()
     """The per-ride evaluations an aggregate was folded from (``tuner.ride_set.combine``); () for one ride."""
+    drivable: bool | None = None
+    """The robot can drive the ride (KRSS check, ``mcas.plant.robot_check``); None when not evaluated."""
+    drivable_required: bool = True
+    """The plant profile's ``require_drivable``: an undrivable ride is infeasible whatever its G1."""
 
     @property
     def ok(self) -> bool:
@@ -345,6 +351,7 @@ class Evaluation:
                 "G": None if self.G is None else list(self.G), "penalties": dict(self.penalties),
                 "k": self.k, "k_S": self.k_S, "k_S1": self.k_S1, "k_a": self.k_a, "e_f_sh": self.e_f_sh,
                 "status": self.status, "error": self.error, "runtime_s": self.runtime_s,
+                "drivable": self.drivable,
                 **({"rides": [{"track": n, **ev.as_dict()} for n, ev in self.rides]} if self.rides else {})}
 
 
@@ -375,7 +382,7 @@ def interrupt_behind(exc: BaseException) -> KeyboardInterrupt | None:
 
 
 def evaluate(problem: TuningProblem, params: Mapping[str, Any]) -> Evaluation:
-    """Simulate and score one candidate: F = Σ w_k·J_k (eq. 5.18), feasible = G1 (eq. 5.16).
+    """Simulate and score one candidate: F = Σ w_k·J_k (eq. 5.18), feasible = G1 (eq. 5.16) and drivable.
 
     Pure (same inputs → same scores) and never raising: every failure is returned as
     ``status="failed"`` with ``"<ExceptionType>: <message>"`` as its reason.
@@ -401,7 +408,10 @@ def evaluate(problem: TuningProblem, params: Mapping[str, Any]) -> Evaluation:
         bad = [name for name, v in pen.items() if math.isnan(v)]
         return failed_evaluation(params, f"cost is NaN (NaN penalties: {bad})", k, runtime)
     q = report.quantities
-    return Evaluation(params=params, cost=float(cost), feasible=bool(report.G[0]), MF=int(report.MF),
-                      G=tuple(int(g) for g in report.G), penalties={n: float(v) for n, v in pen.items()},
+    robot = motion.robot
+    return Evaluation(params=params, cost=float(cost), feasible=bool(report.G[0]) and not robot.blocks,
+                      MF=int(report.MF), G=tuple(int(g) for g in report.G),
+                      penalties={n: float(v) for n, v in pen.items()},
                       k=float(k), k_S=float(q.k_S), k_a=float(q.k_a), e_f_sh=float(q.e_f_sh),
-                      status="ok", error=None, runtime_s=runtime, k_S1=float(q.k_S1))
+                      status="ok", error=None, runtime_s=runtime, k_S1=float(q.k_S1),
+                      drivable=robot.feasible, drivable_required=robot.required)

@@ -49,7 +49,8 @@ AGGREGATES = ("worst", "mean", "q<p>")
 """Aggregate names: worst ride, mean, or a quantile ``q0.9`` with 0 < p < 1."""
 
 RIDE_SET_ASSUMPTIONS = (
-    "ride set: feasible = G1 on every ride; MF and each G bit = the worst ride's; J_k aggregated like "
+    "ride set: feasible = G1 and drivable on every ride (feasibility 'mf': drivable on every ride); "
+    "drivable = every ride's; MF and each G bit = the worst ride's; J_k aggregated like "
     "the cost; k_S, k_a, e*_f,sh = those of the ride with the highest cost; a failed ride fails the "
     "candidate",
 )
@@ -108,9 +109,10 @@ class RideSet:
     ``track`` is not used.  ``scales`` (optional) scores every ride at each of these fixed outer
     scales k instead of the problem's one (a preset meant for several k); the items are then
     named ``ride@k``.  ``feasibility`` "every-ride" (default): a candidate is feasible when G1 holds on
-    every ride, and the samplers rank feasible candidates first; "mf": every candidate counts as
-    feasible and G1 acts through MF alone (MF < 8 without it), so an MF-first cost can trade G1 on
-    one ride against MF on the others instead of taking any G1-feasible candidate first.
+    every ride and the robot can drive each, and the samplers rank feasible candidates first; "mf":
+    every drivable candidate counts as feasible and G1 acts through MF alone (MF < 8 without it), so
+    an MF-first cost can trade G1 on one ride against MF on the others instead of taking any
+    G1-feasible candidate first.
     """
 
     problem: TuningProblem
@@ -204,11 +206,13 @@ def combine(params: Mapping[str, Any], rides: Sequence[tuple[str, Evaluation]], 
     worst = evs[int(np.argmax(costs))]
     G = tuple(min(ev.G[i] for ev in evs) for i in range(4)) if all(ev.G for ev in evs) else None
     penalties = {f"J_{key}": aggregate([ev.penalties[f"J_{key}"] for ev in evs], how) for key in PENALTY_KEYS}
+    drivable = None if any(ev.drivable is None for ev in evs) else all(ev.drivable for ev in evs)
+    blocked = any(ev.drivable is False and ev.drivable_required for ev in evs)
     return Evaluation(params=dict(params), cost=aggregate(costs, how),
-                      feasible=feasibility == "mf" or all(ev.feasible for ev in evs),
+                      feasible=not blocked if feasibility == "mf" else all(ev.feasible for ev in evs),
                       MF=min(ev.MF for ev in evs), G=G, penalties=penalties, k=k, k_S=worst.k_S,
                       k_a=worst.k_a, e_f_sh=worst.e_f_sh, status="ok", error=None, runtime_s=runtime,
-                      rides=tuple(rides))
+                      rides=tuple(rides), drivable=drivable)
 
 
 def evaluate_rides(ride_set: RideSet, params_list: Sequence[Mapping[str, Any]],

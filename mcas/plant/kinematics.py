@@ -120,12 +120,17 @@ class SerialRobot:
         rotation = np.array(self.flange_to_ee_rotation, dtype=float).reshape(3, 3)
         return np.array(self.dh, dtype=float), rotation, np.array(self.flange_to_ee, dtype=float)
 
+    @cached_property
+    def geometry(self) -> np.ndarray:
+        """The inverse kinematics' per-robot constants (``_geometry``)."""
+        return _geometry(self.arrays[0], np.array(self.q_start, dtype=float))
+
     def limit(self, name: str) -> np.ndarray:
         return np.array(getattr(self, name), dtype=float)
 
     def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         dh, R_fe, p_fe = self.arrays
-        return _axes_kernel(dh, R_fe, p_fe, np.ascontiguousarray(poses, dtype=float),
+        return _axes_kernel(dh, self.geometry, R_fe, p_fe, np.ascontiguousarray(poses, dtype=float),
                             np.array(self.q_start, dtype=float), EE_START_ORIENTATION)
 
     def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -201,9 +206,11 @@ def _near(x, ref):
 
 
 @compiled
-def _geometry(dh):
-    """Per-robot constants of the inverse: sin/cos of every α (12), a2, L, β, e (see ``_inverse_into``)."""
-    g = np.empty(16)
+def _geometry(dh, q_start):
+    """Per-robot constants of the inverse (see ``_inverse_into``): sin/cos of every α (0-11),
+    L = |(a3, d4·sin α3)| (12), β = atan2(d4·sin α3, a3) (13), the arm's stretch and fold (14, 15),
+    cos/sin β (16, 17) and the elbow branch of ``q_start`` (18: sign of γ = θ3 − β, −1 or +1)."""
+    g = np.empty(19)
     for i in range(6):
         g[2 * i], g[2 * i + 1] = math.sin(dh[i, 1]), math.cos(dh[i, 1])
     e = dh[3, 2] * g[4]
@@ -211,18 +218,39 @@ def _geometry(dh):
     g[13] = math.atan2(e, dh[2, 0])
     g[14] = abs(dh[1, 0]) + g[12]
     g[15] = abs(abs(dh[1, 0]) - g[12])
+    g[16], g[17] = math.cos(g[13]), math.sin(g[13])
+    g[18] = -1.0 if _near(dh[2, 3] + dh[2, 4] * q_start[2] - g[13], 0.0) < 0.0 else 1.0
     return g
 
 
 @compiled
-def _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, q_out):
-    """Closed-form IK of the spherical-wrist chain, branch nearest ``q_prev``; returns (status, reach).
+def _step(x, y, ref, c_ref, s_ref):
+    """The angle of the vector (x, y) nearest ``ref`` (cos/sin of ``ref`` given).
 
-    ``reach`` is the wrist centre's margin to the arm's stretch (and fold) in m, < 0 out of reach.
+    ref + atan2(ref × v, ref · v): for the small step of one sample the atan is its series
+    (|t| < 0.1, 8 terms, error < 1e-18), so a ride needs no atan2 per angle and sample.
+    """
+    dot = x * c_ref + y * s_ref
+    cross = y * c_ref - x * s_ref
+    if dot > 0.0 and abs(cross) < 0.1 * dot:
+        t = cross / dot
+        u = t * t
+        return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0 + u * (-1.0 / 7.0 + u * (
+            1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0 + u * (-1.0 / 15.0))))))))
+    return ref + math.atan2(cross, dot)
+
+
+@compiled
+def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
+    """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R.
+
+    ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin (for
+    A3 those of γ = θ3 − β); both are updated in place to the solution on the branch nearest the
+    previous one.  Returns (status bits, reach margin of the wrist centre in m, < 0 out of reach).
     Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
     """
     status = 0
-    # flange rotation R_f = R·R_feᵀ (only its columns 1, 2 and row 2 are needed below, but all are cheap)
+    # flange rotation R_f = R·R_feᵀ
     f00 = R[0, 0] * R_fe[0, 0] + R[0, 1] * R_fe[0, 1] + R[0, 2] * R_fe[0, 2]
     f01 = R[0, 0] * R_fe[1, 0] + R[0, 1] * R_fe[1, 1] + R[0, 2] * R_fe[1, 2]
     f02 = R[0, 0] * R_fe[2, 0] + R[0, 1] * R_fe[2, 1] + R[0, 2] * R_fe[2, 2]
@@ -237,21 +265,19 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, q_out):
     W0 = p[0] - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2]) - d6 * (f01 * s6 + f02 * c6)
     W1 = p[1] - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2]) - d6 * (f11 * s6 + f12 * c6)
     W2 = p[2] - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2]) - d6 * (f21 * s6 + f22 * c6)
-    tp0 = dh[0, 3] + dh[0, 4] * q_prev[0]
-    tp1 = dh[1, 3] + dh[1, 4] * q_prev[1]
-    tp2 = dh[2, 3] + dh[2, 4] * q_prev[2]
-    tp3 = dh[3, 3] + dh[3, 4] * q_prev[3]
-    tp4 = dh[4, 3] + dh[4, 4] * q_prev[4]
-    tp5 = dh[5, 3] + dh[5, 4] * q_prev[5]
     # A1: front branch, the arm plane through Z_0 and W
-    t1 = tp0 if math.hypot(W0, W1) < 1e-12 else _near(math.atan2(W1, W0), tp0)
-    c1, s1 = math.cos(t1), math.sin(t1)
+    h = math.hypot(W0, W1)
+    if h < 1e-12:
+        t1, c1, s1 = th[0], cs[0], cs[1]
+    else:
+        c1, s1 = W0 / h, W1 / h
+        t1 = _step(c1, s1, th[0], cs[0], cs[1])
     sa1, ca1 = geo[0], geo[1]
     # W in frame 1 (R1 = Rz(θ1)·Rx(α1)): its x and y; z is 0 (d2 = d3 = 0)
     v0, v1, v2 = W0 - dh[0, 0] * c1, W1 - dh[0, 0] * s1, W2 - dh[0, 2]
     wx = c1 * v0 + s1 * v1
     wy = -s1 * ca1 * v0 + c1 * ca1 * v1 + sa1 * v2
-    # A2/A3: the triangle of a2 and L = |(a3, d4·sin α3)|, γ = θ3 − β
+    # A2/A3: the triangle of a2 and L, γ = θ3 − β; the elbow branch of the previous sample
     a2, L, beta = dh[1, 0], geo[12], geo[13]
     rho = math.hypot(wx, wy)
     reach = min(geo[14] - rho, rho - geo[15])
@@ -259,15 +285,21 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, q_out):
     if cg > 1.0 or cg < -1.0:
         status |= 2
         cg = min(1.0, max(-1.0, cg))
-    g = math.acos(cg)
-    if _near(tp2 - beta, 0.0) < 0.0:
-        g = -g
-    t3 = _near(g + beta, tp2)
-    t2 = _near(math.atan2(wy, wx) - math.atan2(L * math.sin(g), a2 + L * math.cos(g)), tp1)
+    sg = math.sqrt(1.0 - cg * cg)
+    elbow = _near(th[2] - beta, 0.0)
+    if elbow < 0.0 or (elbow == 0.0 and geo[18] < 0.0):
+        sg = -sg
+    t3 = _step(cg, sg, th[2] - beta, cs[4], cs[5]) + beta
+    c3, s3 = cg * geo[16] - sg * geo[17], sg * geo[16] + cg * geo[17]
+    # θ2 = angle of w − angle of (a2 + L·cos γ, L·sin γ)
+    ux, uy = a2 + L * cg, L * sg
+    x2, y2 = wx * ux + wy * uy, wy * ux - wx * uy
+    n2 = math.hypot(x2, y2)
+    c2, s2 = x2 / n2, y2 / n2
+    t2 = _step(c2, s2, th[1], cs[2], cs[3])
     # R3 = Rz(θ1)Rx(α1)·Rz(θ2 + θ3)Rx(α3) (α2 = 0)
-    c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
+    c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
     sa3, ca3 = geo[4], geo[5]
-    # B = Rz(θ23)·Rx(α3); R1 = Rz(θ1)·Rx(α1)
     b00, b01, b02 = c23, -s23 * ca3, s23 * sa3
     b10, b11, b12 = s23, c23 * ca3, -c23 * sa3
     b20, b21, b22 = 0.0, sa3, ca3
@@ -285,15 +317,15 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, q_out):
     m22 = r20 * b02 + r21 * b12 + r22 * b22
     # G = R_f·Rx(α6)ᵀ: columns g0 = f0, g1 = c6·f1 + s6·f2, g2 = −s6·f1 + c6·f2
     g00, g10, g20 = f00, f10, f20
-    g01, g11, g21 = c6 * f01 + s6 * f02, c6 * f11 + s6 * f12, c6 * f21 + s6 * f22
+    g21 = c6 * f21 + s6 * f22
     g02, g12, g22 = -s6 * f01 + c6 * f02, -s6 * f11 + c6 * f12, -s6 * f21 + c6 * f22
-    # M = R3ᵀ·G = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5)Rz(θ6) (columns 1 of rows 0, 1 are not needed)
+    # M = R3ᵀ·G = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5)Rz(θ6) (the entries the wrist needs)
     M00 = m00 * g00 + m10 * g10 + m20 * g20
     M02 = m00 * g02 + m10 * g12 + m20 * g22
     M10 = m01 * g00 + m11 * g10 + m21 * g20
     M12 = m01 * g02 + m11 * g12 + m21 * g22
     M20 = m02 * g00 + m12 * g10 + m22 * g20
-    M21 = m02 * g01 + m12 * g11 + m22 * g21
+    M21 = m02 * (c6 * f01 + s6 * f02) + m12 * (c6 * f11 + s6 * f12) + m22 * g21
     M22 = m02 * g02 + m12 * g12 + m22 * g22
     s4, s5 = geo[6], geo[8]
     c5 = -M22 * s4 * s5
@@ -301,40 +333,56 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, q_out):
     if r5 < SINGULAR_EPS:
         # θ5 = 0 or π: A4 held, A6 from N = (Rz(θ4)Rx(α4)Rz(θ5)Rx(α5))ᵀ·M = Rz(θ6)
         status |= 1
-        t4 = tp3
-        t5 = _near(math.atan2(0.0, c5), tp4)
-        c4, sn4, cc5, sn5 = math.cos(t4), math.sin(t4), math.cos(t5), math.sin(t5)
+        t4, c4, sn4 = th[3], cs[6], cs[7]
+        cc5, sn5 = (1.0 if c5 >= 0.0 else -1.0), 0.0
+        t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
         ca4, ca5 = geo[7], geo[9]
-        # columns 0 and 1 of A = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5): A·e0 and A·e1
-        # Rz(θ5)Rx(α5)·e0 = (c5, s5, 0); ·e1 = (−s5·ca5, c5·ca5, sa5)
+        # columns 0 and 1 of A = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5)
         x0, x1, x2 = cc5, sn5, 0.0
         y0, y1, y2 = -sn5 * ca5, cc5 * ca5, s5
-        # Rx(α4)·(u0, u1, u2) = (u0, ca4·u1 − s4·u2, s4·u1 + ca4·u2); then Rz(θ4)
         x1, x2 = ca4 * x1 - s4 * x2, s4 * x1 + ca4 * x2
         y1, y2 = ca4 * y1 - s4 * y2, s4 * y1 + ca4 * y2
-        a0x, a1x, a2x = c4 * x0 - sn4 * x1, sn4 * x0 + c4 * x1, x2
-        a0y, a1y, a2y = c4 * y0 - sn4 * y1, sn4 * y0 + c4 * y1, y2
-        n00 = a0x * M00 + a1x * M10 + a2x * M20
-        n10 = a0y * M00 + a1y * M10 + a2y * M20
-        t6 = _near(math.atan2(n10, n00), tp5)
+        n00 = (c4 * x0 - sn4 * x1) * M00 + (sn4 * x0 + c4 * x1) * M10 + x2 * M20
+        n10 = (c4 * y0 - sn4 * y1) * M00 + (sn4 * y0 + c4 * y1) * M10 + y2 * M20
+        n6 = math.hypot(n00, n10)
+        c6v, s6v = n00 / n6, n10 / n6
+        t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
     else:
         # σ = +1 branch; σ = −1 is θ4 + π, −θ5, θ6 + π: take the one nearest the previous axes
-        t5 = math.atan2(r5, c5)
-        t4 = math.atan2(s5 * M12, s5 * M02)
-        t6 = math.atan2(-s4 * M21, s4 * M20)
-        a4, a5, a6 = _near(t4, tp3), _near(t5, tp4), _near(t6, tp5)
-        b4, b5, b6 = _near(t4 + math.pi, tp3), _near(-t5, tp4), _near(t6 + math.pi, tp5)
-        if abs(b4 - tp3) + abs(b5 - tp4) + abs(b6 - tp5) < abs(a4 - tp3) + abs(a5 - tp4) + abs(a6 - tp5):
+        n5 = math.hypot(c5, r5)
+        cc5, sn5 = c5 / n5, r5 / n5
+        c4, sn4 = s5 * M02 / r5, s5 * M12 / r5
+        n6 = math.hypot(M20, M21)
+        c6v, s6v = s4 * M20 / n6, -s4 * M21 / n6
+        a4 = _step(c4, sn4, th[3], cs[6], cs[7])
+        a5 = _step(cc5, sn5, th[4], cs[8], cs[9])
+        a6 = _step(c6v, s6v, th[5], cs[10], cs[11])
+        b4, b5, b6 = _near(a4 + math.pi, th[3]), _near(-a5, th[4]), _near(a6 + math.pi, th[5])
+        if abs(b4 - th[3]) + abs(b5 - th[4]) + abs(b6 - th[5]) < abs(a4 - th[3]) + abs(a5 - th[4]) \
+                + abs(a6 - th[5]):
             t4, t5, t6 = b4, b5, b6
+            c4, sn4, sn5, c6v, s6v = -c4, -sn4, -sn5, -c6v, -s6v
         else:
             t4, t5, t6 = a4, a5, a6
-    q_out[0] = (t1 - dh[0, 3]) * dh[0, 4]
-    q_out[1] = (t2 - dh[1, 3]) * dh[1, 4]
-    q_out[2] = (t3 - dh[2, 3]) * dh[2, 4]
-    q_out[3] = (t4 - dh[3, 3]) * dh[3, 4]
-    q_out[4] = (t5 - dh[4, 3]) * dh[4, 4]
-    q_out[5] = (t6 - dh[5, 3]) * dh[5, 4]
+    th[0], th[1], th[2], th[3], th[4], th[5] = t1, t2, t3, t4, t5, t6
+    cs[0], cs[1], cs[2], cs[3], cs[4], cs[5] = c1, s1, c2, s2, cg, sg
+    cs[6], cs[7], cs[8], cs[9], cs[10], cs[11] = c4, sn4, cc5, sn5, c6v, s6v
     return status, reach
+
+
+@compiled
+def _state_from_axes(dh, geo, q, th, cs):
+    """DH joint angles θ of axis values q and their cos/sin (γ = θ3 − β for A3) into ``th``, ``cs``."""
+    for i in range(6):
+        th[i] = dh[i, 3] + dh[i, 4] * q[i]
+        a = th[i] - geo[13] if i == 2 else th[i]
+        cs[2 * i], cs[2 * i + 1] = math.cos(a), math.sin(a)
+
+
+@compiled
+def _axes_from_state(dh, th, q_out):
+    for i in range(6):
+        q_out[i] = (th[i] - dh[i, 3]) * dh[i, 4]
 
 
 @compiled
@@ -352,24 +400,24 @@ def _bryant_times(phi, theta, psi, R0, out):
 
 
 @compiled
-def _axes_kernel(dh, R_fe, p_fe, poses, q_start, R0):
+def _axes_kernel(dh, geo, R_fe, p_fe, poses, q_start, R0):
     """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Q, status, reach)."""
     n = poses.shape[0]
-    geo = _geometry(dh)
     Q = np.empty((n, 6))
     status = np.empty(n, dtype=np.int64)
     reach = np.empty(n)
     R = np.empty((3, 3))
     p = np.empty(3)
-    q_prev = q_start.copy()
+    th = np.empty(6)
+    cs = np.empty(12)
+    _state_from_axes(dh, geo, q_start, th, cs)
     for k in range(n):
         _bryant_times(poses[k, 3], poses[k, 4], poses[k, 5], R0, R)
         p[0], p[1], p[2] = poses[k, 0], poses[k, 1], poses[k, 2]
-        s, m = _inverse_into(dh, geo, R_fe, p_fe, p, R, q_prev, Q[k])
+        s, m = _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs)
         status[k] = s
         reach[k] = m
-        for i in range(6):
-            q_prev[i] = Q[k, i]
+        _axes_from_state(dh, th, Q[k])
     return Q, status, reach
 
 
@@ -410,8 +458,12 @@ def inverse(robot: SerialRobot, p: Any, R: Any, q_prev: Any) -> tuple[np.ndarray
     """
     dh, R_fe, p_fe = robot.arrays
     q = np.empty(6)
+    geo = robot.geometry
     p, R, q_prev = (np.ascontiguousarray(a, dtype=float) for a in (p, R, q_prev))
-    status, _ = _inverse_into(dh, _geometry(dh), R_fe, p_fe, p, R, q_prev, q)
+    th, cs = np.empty(6), np.empty(12)
+    _state_from_axes(dh, geo, q_prev, th, cs)
+    status, _ = _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs)
+    _axes_from_state(dh, th, q)
     return q, int(status)
 
 

@@ -13,7 +13,9 @@ head feels:
 4. head acceleration a_H = a_C + R_S·(ω̇×d + ω×(ω×d)) with a_C the cylindrical acceleration of
    eq. 4.7 and d the head offset from C in K_S, and the specific force at the head
    f = R_Sᵀ(a_H − g) (eq. 3.7-3.8, full nonlinear form);
-5. EE pose: EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2, 3.2.5).
+5. EE pose: EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2, 3.2.5);
+6. the robot's axes of that pose history and the KRSS check of their limits (4.7,
+   ``mcas.plant.robot_check``).
 
 The per-sample kinematics (body rates, eq. 3.3 rotation, head acceleration and specific force)
 and the sequential pitch limiter are compiled loops (numba); the rest is vectorised numpy.
@@ -37,6 +39,7 @@ from mcas.kernels.arrays import (
 )
 from mcas.motion import CylindricalMotion, G, MCAOutput, SimulatedMotion, Target
 from mcas.plant.profile import PlantProfile, load_plant_profile
+from mcas.plant.robot_check import check_robot
 
 KINEMATICS_ASSUMPTIONS: tuple[str, ...] = (
     "plant: the cabin faces radially outward (psi_S = alpha, Y_S = e_alpha); lateral motion is motion "
@@ -354,6 +357,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
     p_H, f, ee_pose = _head_motion(*cyl, sc, omega, omega_dot, np.array([d_fwd, 0.0, d_up]),
                                    np.array([profile.b_E, 0.0, profile.a_E]), phi, theta, psi)
     R_H, alpha_H, S_y = _head_cylindrical(p_H, float(psi[0]))
+    robot = check_robot(profile.robot, t, ee_pose, profile.require_drivable)
 
     return SimulatedMotion(
         target=target, t=t, a_Sy=a_Sy,
@@ -365,6 +369,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
         ee_pose=ee_pose, plant=profile, mca_name=mca_name,
         internals=internals,
         assumptions=_dedup(profile.assumptions, KINEMATICS_ASSUMPTIONS, tuple(out.assumptions),
-                           tuple(target.track.assumptions)),
+                           tuple(target.track.assumptions), profile.robot.assumptions, robot.assumptions),
+        robot=robot,
     )
 

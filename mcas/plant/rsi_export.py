@@ -1,9 +1,12 @@
-"""EE pose history on the KUKA RSI cycle, as the CSV a trajectory PC loads (thesis 3.1; SPEC §3).
+"""EE pose and axis value history on the KUKA RSI cycle, as the CSV a trajectory PC loads (thesis 3.1).
 
 The robot controller takes set points every 12 ms (4 ms optional).  The simulated EE pose
 ``[x_E, y_E, z_E, φ_E, θ_E, ψ_E]`` (absolute position in K_0, angles of the cabin, see
 ``mcas.plant.robocoaster``) is linearly interpolated onto that grid, starting at the first
-sample of the simulation and ending at the last grid point not after its end.
+sample of the simulation and ending at the last grid point not after its end; beside it the axis
+value sets A1..A6 the controller receives (degrees, the controller's convention), the inverse
+kinematics of the plant profile's robot of each resampled pose (``mcas.plant.kinematics``), so the
+robot's forward kinematics of a row's axes is that row's pose.
 """
 
 from __future__ import annotations
@@ -15,7 +18,13 @@ import numpy as np
 
 from mcas.motion import SimulatedMotion
 
-RSI_HEADER = ("t[s]", "x_E[m]", "y_E[m]", "z_E[m]", "phi_E[rad]", "theta_E[rad]", "psi_E[rad]")
+POSE_HEADER = ("t[s]", "x_E[m]", "y_E[m]", "z_E[m]", "phi_E[rad]", "theta_E[rad]", "psi_E[rad]")
+"""The time and EE pose columns (files written before the axis columns have only these)."""
+
+AXES_HEADER = ("A1[deg]", "A2[deg]", "A3[deg]", "A4[deg]", "A5[deg]", "A6[deg]")
+"""The axis value columns (degrees, the controller's convention)."""
+
+RSI_HEADER = (*POSE_HEADER, *AXES_HEADER)
 """Column headers with units of the exported file."""
 
 
@@ -48,32 +57,55 @@ def resample_pose(motion: SimulatedMotion, cycle: float = 0.012) -> tuple[np.nda
     return t_rsi, resampled
 
 
-def write_rsi_csv(motion: SimulatedMotion, path: str | Path, cycle: float = 0.012) -> Path:
-    """Write the resampled EE pose history as CSV with unit headers ``t[s],x_E[m],…,psi_E[rad]``."""
+def resample_axes(motion: SimulatedMotion, cycle: float = 0.012) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, pose, axes) on the RSI grid: :func:`resample_pose` and the robot's axis values of each
+    resampled pose (rad, followed from the start pose eq. 3.1 like the ride's own axes)."""
     t, pose = resample_pose(motion, cycle)
+    axes, _, _ = motion.plant.robot.solve(pose)
+    return t, pose, axes
+
+
+def write_rsi_csv(motion: SimulatedMotion, path: str | Path, cycle: float = 0.012) -> Path:
+    """Write the resampled EE pose and axis values as CSV with unit headers
+    ``t[s],x_E[m],…,psi_E[rad],A1[deg],…,A6[deg]``."""
+    t, pose, axes = resample_axes(motion, cycle)
     path = Path(path)
-    np.savetxt(path, np.column_stack((t, pose)), delimiter=",", fmt="%.10g",
-               header=",".join(RSI_HEADER), comments="")
+    np.savetxt(path, np.column_stack((t, pose, motion.plant.robot.to_report_unit(axes))), delimiter=",",
+               fmt="%.10g", header=",".join(RSI_HEADER), comments="")
     return path
 
 
 def read_rsi_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read a file written by ``write_rsi_csv`` back into (t, pose); checks the header and values."""
+    """Read a file written by ``write_rsi_csv`` back into (t, pose); checks the header and values.
+
+    Files with the pose columns only (:data:`POSE_HEADER`, written before the axis columns) read too."""
+    data = _read_table(path, (RSI_HEADER, POSE_HEADER))
+    return data[:, 0], data[:, 1:len(POSE_HEADER)]
+
+
+def read_rsi_axes(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read the (t, axes in degrees) of a file written by ``write_rsi_csv``."""
+    data = _read_table(path, (RSI_HEADER,))
+    return data[:, 0], data[:, len(POSE_HEADER):]
+
+
+def _read_table(path: str | Path, headers: tuple[tuple[str, ...], ...]) -> np.ndarray:
+    """The numbers of an RSI file whose header is one of ``headers``; errors name the row and column."""
     path = Path(path)
     lines = path.read_text().splitlines()
     if not lines:
-        raise RsiExportError(f"rsi file {path}: empty, expected header {','.join(RSI_HEADER)}")
+        raise RsiExportError(f"rsi file {path}: empty, expected header {','.join(headers[0])}")
     header = tuple(h.strip() for h in lines[0].split(","))
-    if header != RSI_HEADER:
-        raise RsiExportError(f"rsi file {path}: header {','.join(header)} != {','.join(RSI_HEADER)}")
+    if header not in headers:
+        raise RsiExportError(f"rsi file {path}: header {','.join(header)} != {','.join(headers[0])}")
     rows = []
     for i, line in enumerate(lines[1:], start=2):
         cells = line.split(",")
-        if len(cells) != len(RSI_HEADER):
+        if len(cells) != len(header):
             raise RsiExportError(f"rsi file {path}: row {i} has {len(cells)} columns, "
-                                 f"expected {len(RSI_HEADER)}")
+                                 f"expected {len(header)}")
         row = []
-        for name, cell in zip(RSI_HEADER, cells, strict=True):
+        for name, cell in zip(header, cells, strict=True):
             try:
                 value = float(cell)
             except ValueError as exc:
@@ -83,5 +115,4 @@ def read_rsi_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
                 raise RsiExportError(f"rsi file {path}: row {i}, column {name}: not finite")
             row.append(value)
         rows.append(row)
-    data = np.array(rows, dtype=float).reshape(-1, len(RSI_HEADER))
-    return data[:, 0], data[:, 1:]
+    return np.array(rows, dtype=float).reshape(-1, len(header))

@@ -1,0 +1,234 @@
+"""The KRSS check: can the robot drive the ride? (thesis 4.7, Fig. 4.15)
+
+The thesis runs every MCA output through the circular trajectory converter and then through KRSS,
+which simulates the KUKA KR500/1 and "verifies the boundary conditions of the robot's joints".
+Here the EE pose history of a simulated ride is turned into the axis histories q1..q6 by the
+profile's kinematic plant (``mcas.plant.kinematics``), their rates and accelerations by
+``numpy.gradient`` (2nd-order central differences, as the plant's own derivatives), and checked
+against the axis ranges, speeds, accelerations (an assumption: the KUKA table has none) and the
+reach.  One compiled pass does the derivatives, the per-axis extremes and the first violation.
+
+Reports use the controller's convention: axis values in degrees, rates in deg/s, accelerations
+in deg/s² (the ``_deg``, ``_deg_s``, ``_deg_s2`` keys), reach in m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from mcas.kernels import compiled
+from mcas.kernels.arrays import gradient_columns
+from mcas.plant.kinematics import OUT_OF_REACH, WRIST_SINGULAR, Kinematics
+
+LIMITS = ("range_min", "range_max", "speed", "accel", "reach")
+"""What a first violation names: below/above the axis range, past its speed or acceleration, out of reach."""
+
+WRIST_NOTE_DEG = 5.0
+"""|A5| below which the report notes the wrist singularity (deg; at A5 = 0 the A4/A6 split is held)."""
+
+CHECK_ASSUMPTIONS = (
+    "robot check: axis rates and accelerations by numpy.gradient (2nd-order central differences) of the "
+    "axis histories on the simulation grid; a ride is drivable when every sample is reachable and every "
+    "axis stays inside its range, speed and acceleration limits (KRSS, thesis 4.7)",
+)
+
+
+@compiled
+def _check_axes(Q, h, q_min, q_max, qd_max, qdd_max, status):
+    """Per-axis min, max, peak |rate|, peak |accel| (6, 4) and the first violation
+    (sample, axis, limit index into LIMITS; -1 when none) of the axis history Q (n, m)."""
+    n, m = Q.shape
+    stats = np.empty((m, 4))
+    first = np.array([-1, -1, -1])
+    qd = np.empty(n)
+    for j in range(m):
+        lo, hi, pr, pa = Q[0, j], Q[0, j], 0.0, 0.0
+        for k in range(n):
+            if k == 0:
+                qd[k] = (-1.5 * Q[0, j] + 2.0 * Q[1, j] - 0.5 * Q[2, j]) / h
+            elif k == n - 1:
+                qd[k] = (0.5 * Q[n - 3, j] - 2.0 * Q[n - 2, j] + 1.5 * Q[n - 1, j]) / h
+            else:
+                qd[k] = (Q[k + 1, j] - Q[k - 1, j]) / (2.0 * h)
+        for k in range(n):
+            q = Q[k, j]
+            lo = min(lo, q)
+            hi = max(hi, q)
+            if k == 0:
+                a = (-1.5 * qd[0] + 2.0 * qd[1] - 0.5 * qd[2]) / h
+            elif k == n - 1:
+                a = (0.5 * qd[n - 3] - 2.0 * qd[n - 2] + 1.5 * qd[n - 1]) / h
+            else:
+                a = (qd[k + 1] - qd[k - 1]) / (2.0 * h)
+            pr = max(pr, abs(qd[k]))
+            pa = max(pa, abs(a))
+            if first[0] < 0 or k < first[0]:
+                limit = -1
+                if q < q_min[j]:
+                    limit = 0
+                elif q > q_max[j]:
+                    limit = 1
+                elif abs(qd[k]) > qd_max[j]:
+                    limit = 2
+                elif abs(a) > qdd_max[j]:
+                    limit = 3
+                if limit >= 0:
+                    first[0], first[1], first[2] = k, j, limit
+        stats[j, 0], stats[j, 1], stats[j, 2], stats[j, 3] = lo, hi, pr, pa
+    for k in range(n):
+        if first[0] >= 0 and k > first[0]:
+            break
+        if status[k] & 2:
+            first[0], first[1], first[2] = k, -1, 4
+            break
+    return stats, first
+
+
+@dataclass(frozen=True)
+class RobotCheck:
+    """The axes of one ride and whether the robot can drive it.
+
+    ``Q`` (n, axes) in the kinematics' SI unit (rad); ``status`` the inverse kinematics' bits per
+    sample; ``reach`` the wrist centre's margin to the arm's stretch/fold (m); ``stats`` per axis
+    (min, max, peak |rate|, peak |accel|); ``first`` (sample, axis, limit) of the first violation.
+    ``required`` is the plant profile's ``require_drivable``: False only for the thesis comparison.
+    """
+
+    robot: Kinematics
+    t: np.ndarray
+    Q: np.ndarray
+    status: np.ndarray
+    reach: np.ndarray
+    stats: np.ndarray
+    first: tuple[int, int, int]
+    required: bool = True
+    assumptions: tuple[str, ...] = field(default=CHECK_ASSUMPTIONS)
+
+    @property
+    def feasible(self) -> bool:
+        """True when the robot can drive the ride: reachable, every axis inside its limits."""
+        return self.first[0] < 0
+
+    @property
+    def blocks(self) -> bool:
+        """True when the ride is undrivable and the profile requires drivability (tuner: infeasible)."""
+        return self.required and not self.feasible
+
+    @property
+    def Ts(self) -> float:
+        return float(self.t[1] - self.t[0])
+
+    @cached_property
+    def Qd(self) -> np.ndarray:
+        """Axis rates (n, axes), numpy.gradient of Q."""
+        return gradient_columns(np.ascontiguousarray(self.Q), self.Ts)
+
+    @cached_property
+    def Qdd(self) -> np.ndarray:
+        """Axis accelerations (n, axes), numpy.gradient of the rates."""
+        return gradient_columns(self.Qd, self.Ts)
+
+    def first_violation(self) -> dict[str, Any] | None:
+        """{t_s, axis, limit, value, limit_value} of the first violation (report units), None if drivable."""
+        k, j, limit = self.first
+        if k < 0:
+            return None
+        name = LIMITS[limit]
+        if name == "reach":
+            return {"t_s": float(self.t[k]), "axis": None, "limit": name, "value": float(self.reach[k]),
+                    "limit_value": 0.0, "unit": "m"}
+        r = self.robot
+        unit = r.axis_unit
+        series = {"range_min": (self.Q, r.q_min, ""), "range_max": (self.Q, r.q_max, ""),
+                  "speed": (self.Qd, r.qd_max, "/s"), "accel": (self.Qdd, r.qdd_max, "/s^2")}[name]
+        values, bound, per = series
+        value = values[k, j]
+        return {"t_s": float(self.t[k]), "axis": r.axis_names[j], "limit": name,
+                "value": float(r.to_report_unit(value)),
+                "limit_value": float(r.to_report_unit(bound[j])),
+                "unit": unit + per}
+
+    def axis_summary(self) -> dict[str, dict[str, float]]:
+        """Per axis: min, max, peak rate and accel, its limits and the margin to each (report units)."""
+        r = self.robot
+        conv = r.to_report_unit
+        u = "_" + r.axis_unit
+        out = {}
+        for j, name in enumerate(r.axis_names):
+            lo, hi, rate, acc = (float(conv(v)) for v in self.stats[j])
+            limits = (r.q_min[j], r.q_max[j], r.qd_max[j], r.qdd_max[j])
+            q_lo, q_hi, qd, qdd = (float(conv(v)) for v in limits)
+            out[name] = {f"min{u}": lo, f"max{u}": hi, f"peak_rate{u}_s": rate, f"peak_accel{u}_s2": acc,
+                         f"range{u}": [q_lo, q_hi], f"speed_limit{u}_s": qd, f"accel_limit{u}_s2": qdd,
+                         f"margin_min{u}": lo - q_lo, f"margin_max{u}": q_hi - hi,
+                         f"margin_rate{u}_s": qd - rate, f"margin_accel{u}_s2": qdd - acc}
+        return out
+
+    def tightest(self) -> dict[str, Any]:
+        """The limit the ride comes closest to, as a fraction of its size (range half-width, speed,
+        acceleration; reach in m of the arm's stretch): {what, margin, unit, fraction}."""
+        r = self.robot
+        best: dict[str, Any] = {}
+        for j, name in enumerate(r.axis_names):
+            lo, hi, rate, acc = self.stats[j]
+            width = float(r.q_max[j] - r.q_min[j])
+            for limit, margin, size, per in (("range_min", lo - r.q_min[j], width, ""),
+                                             ("range_max", r.q_max[j] - hi, width, ""),
+                                             ("speed", r.qd_max[j] - rate, r.qd_max[j], "/s"),
+                                             ("accel", r.qdd_max[j] - acc, r.qdd_max[j], "/s^2")):
+                frac = float(margin / size)
+                if not best or frac < best["fraction"]:
+                    best = {"what": f"{name} {limit}", "margin": float(r.to_report_unit(margin)),
+                            "unit": r.axis_unit + per, "fraction": frac}
+        return best
+
+    def wrist(self) -> dict[str, Any]:
+        """Closest approach of A5 to the wrist singularity (A5 = 0) and the note the reports print."""
+        a5 = np.abs(np.asarray(self.robot.to_report_unit(self.Q[:, 4])))
+        k = int(np.argmin(a5))
+        singular = int(np.count_nonzero(self.status & WRIST_SINGULAR))
+        near = float(a5[k]) < WRIST_NOTE_DEG
+        note = (f"A5 within {a5[k]:.2f} deg of the wrist singularity at t = {self.t[k]:.2f} s"
+                f"{f' ({singular} samples exactly singular)' if singular else ''}: the A4/A6 split is held "
+                "continuous there" if near else "")
+        return {"min_abs_A5_deg": float(a5[k]), "t_s": float(self.t[k]), "singular_samples": singular,
+                "near_singularity": near, "note": note}
+
+    def as_dict(self) -> dict[str, Any]:
+        """The ``robot`` block of every simulate/tune JSON and API answer (units in the keys)."""
+        r = self.robot
+        unreachable = int(np.count_nonzero(self.status & OUT_OF_REACH))
+        return {"name": r.name, "kind": r.kind, "feasible": self.feasible, "required": self.required,
+                "axis_unit": r.axis_unit, "axes": self.axis_summary(),
+                "reach_margin_m": float(self.reach.min()), "unreachable_samples": unreachable,
+                "first_violation": self.first_violation(), "tightest": self.tightest(),
+                "wrist": self.wrist(), "assumptions": [*r.assumptions, *self.assumptions]}
+
+    def text(self) -> str:
+        """One line for the CLI: drivable or the first violation, the tightest margin, a wrist note."""
+        fv = self.first_violation()
+        tight = self.tightest()
+        head = ("robot: drivable" if fv is None else
+                f"robot: NOT drivable - {fv['axis'] or 'wrist centre'} {fv['limit']} "
+                f"at t = {fv['t_s']:.2f} s "
+                f"({fv['value']:.1f} vs limit {fv['limit_value']:.1f} {fv['unit']})")
+        if fv is not None and not self.required:
+            head += " (not required by this plant profile)"
+        line = (f"{head}; tightest {tight['what']} margin {tight['margin']:.1f} {tight['unit']}, "
+                f"reach margin {self.reach.min() * 1000:.0f} mm")
+        note = self.wrist()["note"]
+        return f"{line}; {note}" if note else line
+
+
+def check_robot(robot: Kinematics, t: np.ndarray, ee_pose: np.ndarray, required: bool = True) -> RobotCheck:
+    """Axis histories of the EE pose history and the KRSS check of their limits (thesis 4.7)."""
+    Q, status, reach = robot.solve(ee_pose)
+    h = float(t[1] - t[0])
+    limits = (np.asarray(getattr(robot, n), dtype=float) for n in ("q_min", "q_max", "qd_max", "qdd_max"))
+    stats, first = _check_axes(Q, h, *limits, status)
+    return RobotCheck(robot=robot, t=t, Q=Q, status=status, reach=reach, stats=stats,
+                      first=(int(first[0]), int(first[1]), int(first[2])), required=required)
