@@ -39,12 +39,12 @@ def free_port() -> int:
 def seed_study(db: str) -> str:
     """One finished ZyRo study (budget 8), so the GET returns a best trial with its parameters."""
     sys.path.insert(0, str(ROOT))
-    from studies.config import StudyConfig
+    from studies.config import Study
     from studies.runner import run_study
     from studies.store import Store
 
     store = Store(db)
-    cfg = StudyConfig(mca="ZyRo", preset="AT2", budget=8, seed=1)
+    cfg = Study(mca="ZyRo", preset="AT2", budget=8, seed=1)
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     run_study(store, sid)
     return sid

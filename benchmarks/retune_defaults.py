@@ -36,6 +36,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from mcas.errors import McatuneError  # noqa: E402
 from mcas.registry import get_mca, mca_names  # noqa: E402
 from mcas.tracks import track_names  # noqa: E402
 from service.simulation import score_ride  # noqa: E402
@@ -67,7 +68,7 @@ def score(mca: str, params, rides=None) -> dict[str, dict[str, int | None]]:
         for k in SCORE_SCALES:
             try:
                 out[ride][f"{k:g}"] = int(score_ride(mca, k, params=params, track=ride).report.MF)
-            except ValueError:
+            except McatuneError:
                 out[ride][f"{k:g}"] = None
     return out
 

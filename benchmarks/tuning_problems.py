@@ -1,7 +1,7 @@
 """Sampler quality on the project's own tuning problems: median final cost at equal budgets.
 
 Each run is what ``mcatune tune MCA --preset P [--scale K] --track T --budget B --sampler S --seed N
---backend sequential`` does, in-process: the study's problem (``StudyConfig.problem``), the sampler by
+--backend sequential`` does, in-process: the study's problem (``Study.problem``), the sampler by
 name, the preset start point enqueued first, batches of 1 on the sequential backend (``tuner.tune``).
 
     python benchmarks/tuning_problems.py                 # run what is missing, then report
@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from studies.config import StudyConfig
+from studies.config import Study
 from tuner.backends import SequentialBackend
 from tuner.cost import preset_start_point
 from tuner.samplers import make_sampler
@@ -64,7 +64,7 @@ BOOTSTRAP_SAMPLES = 10_000
 
 def problem_of(name: str):
     p = PROBLEMS[name]
-    config = StudyConfig(mca=p["mca"], budget=p["budget"], preset=p["preset"], scale=p["scale"],
+    config = Study(mca=p["mca"], budget=p["budget"], preset=p["preset"], scale=p["scale"],
                          track=p["track"])
     return config.problem()
 

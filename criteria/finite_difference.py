@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mcas.errors import names
+from mcas.errors import FieldError, names
 
 DERIVATIVE_SCHEMES = ("central2", "central2-edge1", "backward1")
 
@@ -29,5 +29,5 @@ def time_derivative(x: np.ndarray, Ts: float, scheme: str = "central2") -> np.nd
     if scheme == "backward1":
         d = np.diff(x, axis=-1) / Ts
         return np.concatenate((d[..., :1], d), axis=-1)
-    raise ValueError(f"derivative_scheme: unknown scheme {scheme!r}; "
+    raise FieldError("derivative_scheme", f"unknown scheme {scheme!r}; "
                      f"expected one of {names(DERIVATIVE_SCHEMES)}")

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from criteria.finite_difference import DERIVATIVE_SCHEMES
+from mcas.errors import FieldError
 from mcas.kernels import compiled
 from mcas.kernels.arrays import gradient_into, pairwise_sum
 
@@ -28,7 +29,7 @@ def scheme_code(scheme: str) -> int:
     except ValueError:
         from mcas.errors import names
 
-        raise ValueError(f"derivative_scheme: unknown scheme {scheme!r}; "
+        raise FieldError("derivative_scheme", f"unknown scheme {scheme!r}; "
                          f"expected one of {names(DERIVATIVE_SCHEMES)}") from None
 
 

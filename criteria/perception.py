@@ -30,6 +30,7 @@ import numpy as np
 import yaml
 
 from mcas.blocks.filters import DiscreteFilter
+from mcas.errors import McatuneError
 from mcas.motion import SimulatedMotion
 
 if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
@@ -44,7 +45,7 @@ CHANNELS: Mapping[str, tuple[str, str, str]] = {
 """Channel → (organ, target attribute, simulated attribute) of ``SimulatedMotion``."""
 
 
-class PerceptionError(ValueError):
+class PerceptionError(McatuneError):
     """Bad perception input; the message names the field."""
 
 
@@ -122,7 +123,7 @@ def _from_mca(name: str, organ: str) -> OrganModel | None:
 
     try:
         vm = vestibular_model(name)
-    except ValueError:
+    except McatuneError:
         return None
     if organ == "otolith":
         o = vm.otolith
@@ -138,7 +139,7 @@ def organ_model(name: str | OrganModel, organ: str, axis: str = "omega_x") -> Or
     """An otolith/canal model by name: Tab. D.1/D.2 sources, else the MCAs' models (Tab. B.1/B.2)."""
     if isinstance(name, OrganModel):
         if name.organ != organ:
-            raise PerceptionError(f"{organ}: model {name.name!r} is a {name.organ} model")
+            raise PerceptionError(f"model {name.name!r} is a {name.organ} model", field=f"{organ}")
         return name
     rows = _table()[organ]
     for key, row in rows.items():
@@ -146,8 +147,9 @@ def organ_model(name: str | OrganModel, organ: str, axis: str = "omega_x") -> Or
             return _otolith_from_table(key, row) if organ == "otolith" else _canal_from_table(key, row, axis)
     found = _from_mca(str(name), organ)
     if found is None:
-        raise PerceptionError(f"{organ}: unknown model {name!r}; known: {', '.join(rows)} (Tab. D.1/D.2) "
-                              "or an MCA vestibular model (OpS, OpRN, Telban, Young-Meiry, OpTNon)")
+        raise PerceptionError(f"unknown model {name!r}; known: {', '.join(rows)} (Tab. D.1/D.2) "
+                              "or an MCA vestibular model (OpS, OpRN, Telban, Young-Meiry, OpTNon)",
+     field=f"{organ}")
     return found
 
 
@@ -165,7 +167,7 @@ class PerceptionThresholds:
         for ch in CHANNELS:
             v = getattr(self, ch)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise PerceptionError(f"thresholds.{ch}: must be a positive number, got {v!r}")
+                raise PerceptionError(f"must be a positive number, got {v!r}", field=f"thresholds.{ch}")
 
     @classmethod
     def from_table(cls, name: str) -> PerceptionThresholds:
@@ -176,7 +178,7 @@ class PerceptionThresholds:
                            omega_x=float(np.deg2rad(row["omega_x_deg_s"])),
                            omega_y=float(np.deg2rad(row["omega_y_deg_s"])),
                            source=f"Tab. D.3, {key}: {row.get('note', '')}; rotations read as deg/s")
-        raise PerceptionError(f"thresholds: unknown source {name!r}; known: {', '.join(rows)}")
+        raise PerceptionError(f"unknown source {name!r}; known: {', '.join(rows)}", field="thresholds")
 
 
 @dataclass(frozen=True)
@@ -193,7 +195,7 @@ class PerceptionConfig:
     def __post_init__(self) -> None:
         unknown = [c for c in self.channels if c not in CHANNELS]
         if unknown or not self.channels:
-            raise PerceptionError(f"channels: unknown {unknown}; known: {', '.join(CHANNELS)}")
+            raise PerceptionError(f"unknown {unknown}; known: {', '.join(CHANNELS)}", field="channels")
 
     @property
     def assumptions(self) -> tuple[str, ...]:
@@ -245,7 +247,8 @@ class PerceptionReport:
         for c in self.channels:
             if c.channel == name:
                 return c
-        raise PerceptionError(f"channel: {name!r} not in this report ({[c.channel for c in self.channels]})")
+        raise PerceptionError(f"{name!r} not in this report ({[c.channel for c in self.channels]})",
+                              field="channel")
 
     def as_dict(self, series: bool = False) -> dict[str, Any]:
         return {"channels": {c.channel: c.as_dict(series) for c in self.channels},
@@ -273,7 +276,7 @@ def perceived_errors(motion: SimulatedMotion, config: PerceptionConfig | None = 
     cfg = PerceptionConfig() if config is None else config
     Ts = motion.Ts
     if not (np.isfinite(Ts) and Ts > 0):
-        raise PerceptionError(f"motion.t: needs a uniform increasing time grid, got Ts = {Ts!r}")
+        raise PerceptionError(f"needs a uniform increasing time grid, got Ts = {Ts!r}", field="motion.t")
     out = []
     for ch in cfg.channels:
         organ, target_attr, sim_attr = CHANNELS[ch]
@@ -282,10 +285,11 @@ def perceived_errors(motion: SimulatedMotion, config: PerceptionConfig | None = 
         x_S = np.asarray(getattr(motion, sim_attr), dtype=float)
         for attr, x in ((target_attr, x_V), (sim_attr, x_S)):
             if x.shape != motion.t.shape:
-                raise PerceptionError(f"motion.{attr}: expected {motion.t.size} samples, got shape {x.shape}")
+                raise PerceptionError(f"expected {motion.t.size} samples, got shape {x.shape}",
+                                      field=f"motion.{attr}")
             bad = np.nonzero(~np.isfinite(x))[0]
             if bad.size:
-                raise PerceptionError(f"motion.{attr}: row {int(bad[0])} is not finite")
+                raise PerceptionError(f"row {int(bad[0])} is not finite", field=f"motion.{attr}")
         p_V = perceive(x_V, model, Ts, normalise=cfg.normalise_gain, method=cfg.discretisation)
         p_S = perceive(x_S, model, Ts, normalise=cfg.normalise_gain, method=cfg.discretisation)
         delta = float(getattr(cfg.thresholds, ch))

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from criteria import kernels
+from mcas.errors import FieldError
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ def _measured(mean_sq: float, measure: str) -> float:
         return float(np.sqrt(mean_sq))
     if measure == "mse":
         return mean_sq
-    raise ValueError(f"pi_error_measure: unknown measure {measure!r}; expected 'rms' or 'mse'")
+    raise FieldError("pi_error_measure", f"unknown measure {measure!r}; expected 'rms' or 'mse'")
 
 
 def performance_indicator(f_V: np.ndarray, f_S: np.ndarray, omega_V: np.ndarray, omega_S: np.ndarray,

@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from criteria.finite_difference import DERIVATIVE_SCHEMES
-from mcas.errors import names
+from mcas.errors import McatuneError, names
 
 PI_ERROR_MEASURES = ("rms", "mse")
 
@@ -32,7 +32,7 @@ _TEXT = ("name", "description")
 _INTERNAL = ("overridden",)
 
 
-class CriteriaProfileError(ValueError):
+class CriteriaProfileError(McatuneError):
     """A criteria profile field is unknown or has an invalid value (the message names it)."""
 
 

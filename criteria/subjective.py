@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from scipy import linalg, stats
 
-from mcas.errors import FieldError
+from mcas.errors import FieldError, read_input_file
 
 SCHOOL_MARKS: tuple[float, ...] = (1.0, 1.3, 1.7, 2.0, 2.3, 2.7, 3.0, 3.3, 3.7, 4.0, 4.3, 4.7, 5.0)
 """The admissible scores (thesis 6.3): n ± 0.3 with no 0.7 and no 5.3."""
@@ -288,7 +288,7 @@ class SubjectiveTable:
 
 def load_table_6_1(path: str | None = None) -> SubjectiveTable:
     """Tab. 6.1 from ``criteria/data/table_6_1.json`` (or a file of the same layout)."""
-    text = (open(path, encoding="utf-8").read() if path is not None
+    text = (read_input_file(path) if path is not None
             else resources.files("criteria").joinpath("data/table_6_1.json").read_text(encoding="utf-8"))
     raw = json.loads(text)
     rows = raw.get("rows")

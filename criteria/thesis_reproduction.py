@@ -21,7 +21,7 @@ from typing import Any
 
 from criteria.profile import CriteriaProfile
 from criteria.report import TABLE_COLUMNS, bits_table_row, evaluate
-from mcas.errors import names
+from mcas.errors import FieldError, names
 from mcas.pipeline import simulate_ride
 from mcas.plant.profile import PlantProfile
 from mcas.registry import get_mca, mca_names
@@ -138,9 +138,9 @@ def compare_cell(mca: str, scale: str, *, preset: str = "thesis", track: Track |
     printed = thesis_bits()["bits"]
     spec = get_mca(mca)
     if spec.name not in printed:
-        raise ValueError(f"mca: {spec.name} has no table in Tab. B.11-B.22")
+        raise FieldError("mca", f"{spec.name} has no table in Tab. B.11-B.22")
     if scale not in printed[spec.name]:
-        raise ValueError(f"scale: {scale!r} is not a column of Tab. B.11-B.22 "
+        raise FieldError("scale", f"{scale!r} is not a column of Tab. B.11-B.22 "
                          f"(known: {names(THESIS_SCALES)})")
     track = get_track("s-curve") if track is None else track
     readings = spec.preset_readings(preset) if params is None else ()

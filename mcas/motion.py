@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mcas.errors import FieldError
+
 if TYPE_CHECKING:  # pragma: no cover
     from mcas.plant.profile import PlantProfile
     from mcas.tracks.track import Track
@@ -57,7 +59,7 @@ class Target:
 def scale(track: Track, k: float) -> Target:
     """Apply the outer scale factor k to a track (thesis Fig. 5.11)."""
     if not np.isfinite(k) or k <= 0:
-        raise ValueError(f"scale: k must be a positive finite number, got {k!r}")
+        raise FieldError("scale", f"k must be a positive finite number, got {k!r}")
     return Target(track=track, k=float(k))
 
 

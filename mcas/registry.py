@@ -5,6 +5,7 @@ from __future__ import annotations
 from importlib import import_module
 
 from mcas.algorithms.base import MCASpec
+from mcas.errors import McatuneError
 
 MCA_MODULES = (
     "mcas.algorithms.clrn",
@@ -34,4 +35,4 @@ def get_mca(name: str) -> MCASpec:
     for key, spec in MCAS.items():
         if key.lower() == str(name).lower():
             return spec
-    raise ValueError(f"unknown MCA {name!r}; known: {', '.join(MCAS)}")
+    raise McatuneError(f"unknown MCA {name!r}; known: {', '.join(MCAS)}")

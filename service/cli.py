@@ -1,7 +1,10 @@
 """The ``mcatune`` command line (SPEC §8).
 
 Bad input (unknown MCA, scale outside (0, 1.5], bad CSV, unknown preset, bad
-parameter file) exits with code 2 and a one-line message naming the field.
+parameter file: a :class:`~mcas.errors.McatuneError`) exits with code 2 and a one-line message
+naming the field. Any other exception is a bug: one line "internal error, please report it" with an
+id, exit code 70 (``EX_SOFTWARE``), the traceback in a log file named there (and on stderr with
+``MCATUNE_DEBUG=1``).
 """
 
 from __future__ import annotations
@@ -14,7 +17,9 @@ import sys
 import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 
+from mcas.errors import McatuneError
 from service import formatting
 from service.cli_common import InputError, Interrupted, dump_json
 
@@ -36,7 +41,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         try:
             rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,
                                     track=args.track, plant=args.plant, profile=args.criteria))
-        except ValueError as exc:
+        except McatuneError as exc:
             if len(names) == 1:
                 raise
             not_run[name] = str(exc).splitlines()[0]  # e.g. MPC's T_mpc on a 100 Hz ride
@@ -175,13 +180,39 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mcatune: interrupted", file=sys.stderr)
         return 130
-    except (InputError, ValueError, FileNotFoundError) as exc:
+    except McatuneError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         print(f"mcatune: error: {msg}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # `mcatune ... | head`: the reader left; exit quietly like other CLI tools
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
         return 141
+    except Exception as exc:  # noqa: BLE001 - a bug: one line with an id, the traceback in a file
+        return _internal_error(exc)
+
+
+EX_SOFTWARE = 70
+"""Exit code of an internal error (sysexits.h), distinct from bad input's 2."""
+
+
+def _internal_error(exc: Exception) -> int:
+    """Report a bug without a traceback on the terminal: an id, and where its traceback was logged."""
+    import tempfile
+    import traceback
+    import uuid
+
+    error_id = uuid.uuid4().hex[:12]
+    text = "".join(traceback.format_exception(exc))
+    where = Path(os.environ.get("MCATUNE_LOG_DIR") or tempfile.gettempdir()) / f"mcatune-error-{error_id}.log"
+    try:
+        where.write_text(f"mcatune {_version()} internal error {error_id}\n{text}")
+        logged = f"traceback in {where}"
+    except OSError:
+        logged = "set MCATUNE_DEBUG=1 to see the traceback"
+    if os.environ.get("MCATUNE_DEBUG"):
+        print(text, file=sys.stderr, end="")
+    print(f"mcatune: internal error, please report it (id {error_id}; {logged})", file=sys.stderr)
+    return EX_SOFTWARE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from mcas.errors import McatuneError
+
 
 def start_point_lines(start: dict[str, Any] | None, best: dict[str, Any], mca: str, preset: str) -> list[str]:
     """What tuning did against the start point (trial #0): MF and cost before → after, and a note
@@ -26,7 +28,7 @@ def start_point_lines(start: dict[str, Any] | None, best: dict[str, Any], mca: s
         from tuner.presets import load_tuning_preset
 
         w_mf = load_tuning_preset(mca, preset).weights.MF
-    except ValueError:
+    except McatuneError:
         w_mf = None
     why = ("its cost F does not contain MF (w_MF = 0)" if w_mf == 0
            else f"its cost F weighs MF by w_MF = {w_mf:g} against the penalties" if w_mf is not None

@@ -26,15 +26,15 @@ def split_scales(text: str, flag: str) -> list[float]:
     try:
         return [float(k) for k in text.split(",")]
     except ValueError:
-        raise InputError(f"{flag}: expected comma-separated scale factors, e.g. 0.4,0.6, "
-                         f"got {text!r}") from None
+        raise InputError(f"expected comma-separated scale factors, e.g. 0.4,0.6, "
+                         f"got {text!r}", field=f"{flag}") from None
 
 
 def split_tracks(text: str, flag: str = "--tracks") -> list[str]:
     """Comma-separated track names / CSV paths; an empty entry is an error naming the flag."""
     names = [t.strip() for t in text.split(",")]
     if not text.strip() or any(not n for n in names):
-        raise InputError(f"{flag}: expected comma-separated track names or CSV files, got {text!r}")
+        raise InputError(f"expected comma-separated track names or CSV files, got {text!r}", field=f"{flag}")
     return names
 
 
@@ -149,7 +149,7 @@ def ride_set_payload(info: dict[str, Any], wall: float | None, db: str) -> dict[
     from studies.config import Study
 
     study, best, ride = info["study"], info["best"], info["ride"]
-    config = Study.from_mapping(study["config"])
+    config = Study.stored(study["config"])
     params, _ = config.problem().mca_params(best["params"])
     rides = ride_rows(best)
     ok = [r["MF"] for r in rides if r["MF"] is not None]

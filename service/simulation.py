@@ -12,7 +12,7 @@ from pydantic import ConfigDict, TypeAdapter, ValidationError
 
 import criteria
 from mcas.algorithms.base import MCASpec, make_params
-from mcas.errors import FieldError, names
+from mcas.errors import FieldError, McatuneError, names, read_input_file
 from mcas.plant.profile import PlantProfile, load_plant_profile
 from mcas.registry import get_mca
 from mcas.tracks import get_track
@@ -37,15 +37,13 @@ def check_scale(k: Any) -> float:
 def read_params_file(path: str | Path) -> Mapping[str, Any]:
     """The mapping {name: value} (or {params: {...}}) of a YAML/JSON parameter file, unchecked."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ValueError(f"params file {path}: {exc.strerror}") from None
+        data = yaml.safe_load(read_input_file(path))
     except yaml.YAMLError as exc:
-        raise ValueError(f"params file {path}: not valid YAML/JSON ({exc.__class__.__name__})") from None
+        raise McatuneError(f"params file {path}: not valid YAML/JSON ({exc.__class__.__name__})") from None
     if isinstance(data, Mapping) and "params" in data and isinstance(data["params"], Mapping):
         data = data["params"]
     if not isinstance(data, Mapping):
-        raise ValueError(f"params file {path}: expected a mapping of parameter names to values")
+        raise McatuneError(f"params file {path}: expected a mapping of parameter names to values")
     return data
 
 

@@ -15,6 +15,7 @@ import sys
 import time
 from typing import Any
 
+from mcas.errors import McatuneError
 from service import formatting, outcome
 from service.cli_common import InputError, Interrupted, dump_json
 from studies.schema import PENALTY_COLUMNS
@@ -69,7 +70,7 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
 
         try:
             params = dict(read_params_file(args.params))
-        except ValueError as exc:
+        except McatuneError as exc:
             raise InputError(f"--params: {exc}") from None
     params.update(_name_values(getattr(args, "param", None) or [], "--param"))
     fields = {"mca": mca, "budget": args.budget, "preset": args.preset, "scale": scale, "track": args.track,
@@ -84,7 +85,7 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
         if args.tracks:
             del fields["track"]
         fields.update(ride_set_fields(args))
-    return Study.from_mapping(fields)
+    return Study.submit(fields)
 
 
 def _name_values(items: list[str], flag: str) -> dict[str, Any]:
@@ -94,7 +95,7 @@ def _name_values(items: list[str], flag: str) -> dict[str, Any]:
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name.strip():
-            raise InputError(f"{flag}: expected NAME=VALUE, got {item!r}")
+            raise InputError(f"expected NAME=VALUE, got {item!r}", field=f"{flag}")
         try:
             value = json.loads(text)
         except ValueError:
@@ -228,7 +229,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     mcas = mca_names() if args.mcas.lower() == "all" else [get_mca(m).name for m in args.mcas.split(",")]
     try:
         scales = [check_scale(float(s)) for s in args.scales.split(",") if s.strip()]
-    except ValueError as exc:
+    except (ValueError, McatuneError) as exc:
         raise InputError(f"--scales: {exc}") from None
     if not scales:
         raise InputError("--scales: give at least one scale factor")
@@ -379,8 +380,8 @@ def cmd_studies_resume(args: argparse.Namespace) -> int:
         print(f"study {sid} is already done ({study['n_trials']} trials): nothing to do", file=sys.stderr)
         return _report_study(store, sid, args, None, "done")
     if study["status"] == "running" and lease_is_live(study["job"]):  # as the API's 409
-        raise InputError(f"study_id: study {sid!r} is running (worker {study['job']['lease_owner']}); only a "
-                         "cancelled, failed or crashed study can be resumed")
+        raise InputError(f"study {sid!r} is running (worker {study['job']['lease_owner']}); only a "
+                         "cancelled, failed or crashed study can be resumed", field="study_id")
     store.requeue(sid)
     t0 = time.perf_counter()
     with _backend(args) as backend:
@@ -459,7 +460,7 @@ def _write_best_ride(store, sid: str, path: str, cycle: float) -> None:
     best = best_trial(t for t in store.trials(sid) if t["status"] == "ok")
     if best is None:
         raise InputError(f"study {sid}: no successful trial to export")
-    ride = replay(Study.from_mapping(store.get_study(sid)["config"]), best.params)
+    ride = replay(Study.stored(store.get_study(sid)["config"]), best.params)
     write_rsi_csv(ride.motion, path, cycle=cycle)
     print(f"best ride (trial #{best.number}) written to {path}", file=sys.stderr)
 

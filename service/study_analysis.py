@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from service.encoding import jsonable
-from studies.config import StudyConfig
+from studies.config import Study
 
 
 def best_trial_analysis(config: Mapping[str, Any], params: Mapping[str, Any], *, trial: int | None = None,
@@ -31,7 +31,7 @@ def best_trial_analysis(config: Mapping[str, Any], params: Mapping[str, Any], *,
     from mcas.analysis.frequency import NotLinearMCAError, analyze_frequency
     from studies.replay import replay
 
-    ride = replay(StudyConfig.from_mapping(config), params)   # StudyConfigError names the field
+    ride = replay(Study.stored(config), params)  # a stored record, as stored
     motion, k = ride.motion, ride.k
     report = ride.report.as_dict()
     perception = perceived_errors(motion, perception_config or PerceptionConfig())

@@ -66,11 +66,11 @@ def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_pr
     try:
         tr = get_track(track)
     except OSError as exc:
-        raise InputError(f"track: {exc}") from None
+        raise InputError(f"{exc}", field="track") from None
     try:
         pl = load_plant_profile(plant, text=_plant_text(plant, box))
     except OSError as exc:
-        raise InputError(f"plant: {exc}") from None
+        raise InputError(f"{exc}", field="plant") from None
     prof = criteria.get_profile(criteria_profile)
     rep = reproduce_thesis(_split(mcas), preset=preset, plant=pl, profile=prof, track=tr)
     out = rep.as_dict()

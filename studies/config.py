@@ -14,21 +14,19 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
 from pydantic_core import PydanticCustomError
 
 from mcas.algorithms.base import make_params
-from mcas.errors import FieldError
+from mcas.errors import FieldError, McatuneError, read_input_file
 from mcas.errors import names as _names
 from mcas.registry import get_mca
 from mcas.tracks import csv_snapshot, get_track, resolve_track
 from tuner.cost import CostWeights, TuningProblem, preset_start_point
 from tuner.presets import load_tuning_preset
 from tuner.ride_set import RideSet
-from tuner.sampler import SamplerError
 from tuner.samplers import DEFAULT_SAMPLER, SAMPLER_NAMES, SETTING_NAMES, make_sampler
 from tuner.space import Param, SearchSpace
 
@@ -157,225 +155,32 @@ class StudyCell(RideSetFields):
     scales: RideScales = []
 
 
-class Study(StudyCell):
-    """Everything needed to run (and re-run) one study; ``from_mapping`` is its one validation."""
+SCHEMA_VERSION = 1
+"""Version of the study record the store keeps (``Study.schema_version``); :func:`migrate` brings an
+older record to it. 0: a record stored before records carried a version (no ``schema_version`` key)."""
 
+
+class Study(StudyCell):
+    """What the user asked for: the pure, serialisable study record (no file I/O, nothing built).
+
+    A new study is :meth:`submitted <submit>`: types and bounds by pydantic, then the rules of
+    :meth:`resolve` with ``check=True`` (the files are read into the record there). A stored record
+    is read with :meth:`stored`: migrated to :data:`SCHEMA_VERSION`, never validated again, so a
+    record accepted under older rules still lists, shows and resumes. :meth:`resolve` builds what a
+    run needs (problem, ride set) from a record; :meth:`problem` and :meth:`ride_set` are its results.
+    """
+
+    schema_version: Literal[SCHEMA_VERSION] = SCHEMA_VERSION  # type: ignore[valid-type]
     plant: Label | None = None
     plant_yaml: Annotated[Text, Field(max_length=1 << 20)] | None = None
     start_from_preset: bool = True
     sweep_id: Name | None = None
-    _problem: TuningProblem = PrivateAttr()
-    _ride_set: RideSet | None = PrivateAttr(None)
+    _resolved: ResolvedStudy | None = PrivateAttr(None)
 
-    def model_post_init(self, context: Any) -> None:
-        """The checks against the MCA, preset, track(s), plant and sampler; builds the problem once."""
-        spec = _checked(lambda: get_mca(self.mca), "mca")
-        self._set(mca=spec.name)
-        self._check_ride_set_fields()
-        self._snapshot_files()
-        rides = self._ride_sample_times() if self.tracks else \
-            [("track", _checked(lambda: resolve_track(self.track, self.track_csv).Ts, "track"))]
-        self._set(params=self._checked_params(spec))
-        self._problem = self._build_problem()
-        for field, Ts in rides:
-            self._check_runnable(Ts, field)
-        if self.tracks:
-            self._build_ride_set()
-        if self.sampler_options:
-            self._check_sampler_options()
-
-    def _set(self, **values: Any) -> None:
-        for name, value in values.items():
-            object.__setattr__(self, name, value)  # normalised during validation, frozen after
-
-    def _snapshot_files(self) -> None:
-        """A CSV track and a plant file are read now and kept with the study (a resume, or a remote
-        worker, never depends on the file again); so is every CSV ride of a ride set."""
-        if self.tracks:
-            self._snapshot_rides()
-        elif self.track_csv is None:
-            self._set(track_csv=_checked(lambda: csv_snapshot(self.track), "track"))
-        if self.track_csv is not None and len(self.track_csv) > MAX_TRACK_CSV_CHARS:
-            raise FieldError("track_csv", f"{len(self.track_csv)} characters; at most {MAX_TRACK_CSV_CHARS}")
-        if self.plant_yaml is not None and self.plant is None:
-            raise FieldError("plant_yaml", "the text of the plant profile file named by plant")
-        if self.plant is not None:
-            from mcas.plant.profile import load_plant_profile
-
-            if self.plant_yaml is None:
-                self._set(plant_yaml=_checked(lambda: Path(self.plant).read_text(), "plant"))
-            _checked(lambda: load_plant_profile(self.plant, text=self.plant_yaml), "plant")
-
-    # -- ride sets ----------------------------------------------------------------------------
-    def _check_ride_set_fields(self) -> None:
-        """The ride-set fields agree with each other; a ride set's track is its first ride."""
-        if not self.tracks:
-            for name in RIDE_SET_FIELDS:
-                if getattr(self, name) != type(self).model_fields[name].default:
-                    raise FieldError(name, "applies to a ride set only: give tracks")
-            return
-        for i, name in enumerate(self.tracks):
-            if name in self.tracks[:i]:
-                raise FieldError(f"tracks.{i}", f"{name!r} is listed twice")
-        for name in self.tracks_csv:
-            if name not in self.tracks:
-                raise FieldError(f"tracks_csv.{name}", "not a ride of tracks")
-        if "track" in self.model_fields_set and self.track != self.tracks[0]:
-            raise FieldError("track", "give either track or tracks (a ride set's track is its first ride)")
-        if self.track_csv is not None:
-            raise FieldError("track_csv", "a ride set keeps its CSV rides in tracks_csv")
-        if (self.aggregate == "quantile") != (self.q is not None):
-            raise FieldError("q", "required with aggregate 'quantile', and only with it")
-        if self.scales and self.scale is not None:
-            raise FieldError("scales", "give either scale or scales")
-        self._set(track=self.tracks[0])
-
-    def _snapshot_rides(self) -> None:
-        """Each CSV ride of ``tracks`` read once, into ``tracks_csv`` (at most 16 Mi characters in all)."""
-        texts = dict(self.tracks_csv)
-        for i, name in enumerate(self.tracks):
-            if name not in texts:
-                text = _checked(lambda n=name: csv_snapshot(n), f"tracks.{i}")
-                if text is not None:
-                    texts[name] = text
-        total = sum(len(t) for t in texts.values())
-        if total > MAX_TRACK_CSV_CHARS:
-            raise FieldError("tracks_csv", f"{total} characters in all; at most {MAX_TRACK_CSV_CHARS}")
-        self._set(tracks_csv={name: texts[name] for name in self.tracks if name in texts})
-
-    def _ride_sample_times(self) -> list[tuple[str, float]]:
-        """(field, Ts) of every ride: an unknown name or a bad CSV is refused on its own field."""
-        out = []
-        for i, name in enumerate(self.tracks):
-            field = f"tracks.{i}"
-            Ts = _checked(lambda n=name: resolve_track(n, self.tracks_csv.get(n)).Ts, field)
-            out.append((field, Ts))
-        return out
-
-    def _build_ride_set(self) -> None:
-        """The study's :class:`RideSet`; its assumptions join the problem's (what a trial is scored by)."""
-        how = f"q{self.q!r}" if self.aggregate == "quantile" else self.aggregate
-        rides = tuple((name, self.tracks_csv.get(name)) for name in self.tracks)
-        rs = _checked_ride_set(lambda: RideSet(problem=self._problem, rides=rides, aggregate=how,
-                                               scales=tuple(self.scales), feasibility=self.feasibility))
-        self._problem = dataclasses.replace(self._problem,
-                                            assumptions=(*self._problem.assumptions, *rs.assumptions))
-        self._ride_set = dataclasses.replace(rs, problem=self._problem)
-
-    def ride_set(self) -> RideSet | None:
-        """The ride set a ride-set study scores each candidate on (None for a single-track study)."""
-        return self._ride_set
-
-    # -- building -----------------------------------------------------------------------------
-    def problem(self) -> TuningProblem:
-        """The tuning problem: the preset with this study's scale and overrides applied (built once);
-        of a ride set, its first ride's (``ride_set()`` scores every ride)."""
-        return self._problem
-
-    def _build_problem(self) -> TuningProblem:
-        preset = _checked(lambda: load_tuning_preset(self.mca, self.preset), "preset")
-        unknown = sorted(set(self.weights) - set(WEIGHT_NAMES))
-        if unknown:
-            raise FieldError(f"weights.{unknown[0]}", f"unknown weight; valid: {_names(WEIGHT_NAMES)}")
-        weights = CostWeights(**{**preset.weights.as_dict(), **self.weights})
-        space = self._space_with_overrides(preset.space) if self.space else preset.space
-        fixed, assumptions = dict(preset.fixed), preset.assumptions
-        if self.params:
-            kept = tuple(p for p in space.params if p.name not in self.params)
-            if not kept:
-                raise FieldError("params", "holds every searched parameter; nothing is left to tune")
-            space, fixed = SearchSpace(kept), {**fixed, **self.params}
-            held = ", ".join(f"{k}={v}" for k, v in self.params.items())
-            assumptions = (*assumptions, f"held fixed by the study (not searched): {held}")
-        if self.scale is not None and "k" in space.names:
-            raise FieldError("scale", f"preset {self.mca}/{self.preset} tunes the outer scale k; "
-                                      "leave scale empty or choose a fixed-k preset")
-        given = self.scale if self.scale is not None else self.scales[0] if self.scales else None
-        scale = None if "k" in space.names else (given if given is not None else preset.scale)
-        from mcas.plant.profile import load_plant_profile
-
-        plant = load_plant_profile(self.plant, text=self.plant_yaml) if self.plant else None
-        track_csv = self.tracks_csv.get(self.track) if self.tracks else self.track_csv
-        return _checked(lambda: TuningProblem(
-            mca=self.mca, space=space, track=self.track, track_csv=track_csv, plant=plant,
-            criteria=preset.criteria, weights=weights, fixed=fixed, scale=scale,
-            base_preset=preset.base_preset, assumptions=assumptions), "study")
-
-    def _space_with_overrides(self, space: SearchSpace) -> SearchSpace:
-        schema = {f["name"]: f for f in get_mca(self.mca).schema()}
-        params = {p.name: p for p in space.params}
-        for name, entry in self.space.items():
-            where = f"space.{name}"
-            if name not in schema and name != "k":
-                raise FieldError(where, f"not a parameter of {self.mca} (known: {_names(sorted(schema))})")
-            if name in schema:
-                lim_lo, lim_hi = schema[name]["limits"]
-                if entry.low < lim_lo or entry.high > lim_hi:
-                    raise FieldError(where, f"[{entry.low}, {entry.high}] leaves the admissible range "
-                                            f"[{lim_lo}, {lim_hi}]")
-            params[name] = _checked(lambda e=entry, n=name: Param(n, e.low, e.high, log=e.log), where)
-        return SearchSpace(tuple(params.values()))
-
-    def _checked_params(self, spec: Any) -> dict[str, Any]:
-        """``params`` checked against the MCA (names, admissible ranges, cross-field rules) and
-        normalised to the values the parameter object holds (floats, or true/false)."""
-        names = {f["name"] for f in spec.schema()}
-        for name in self.params:
-            if name == "k":
-                raise FieldError("params.k", "the outer scale is not an MCA parameter; use scale")
-            if name not in names:
-                raise FieldError(f"params.{name}",
-                                 f"not a parameter of {spec.name} (known: {_names(sorted(names))})")
-            if name in self.space:
-                raise FieldError(f"params.{name}", "also given in space; hold it or search it, not both")
-        held = _checked(lambda: make_params(spec.params_type, self.params, where="params"), "params")
-        return {name: getattr(held, name) for name in self.params}
-
-    def _check_runnable(self, Ts: float, field: str = "track") -> None:
-        """Refuse now what would fail every evaluation (``MCASpec.check``: held horizons with Nc > Np,
-        or a T_mpc that is not whole track samples) rather than spend the budget on it. Checked on the
-        start point; what it holds fixed (T_mpc is never searched) holds for the whole study. When the
-        same parameters run on the packaged s-curve, the ride's sample time is at fault: ``track``."""
-        spec = get_mca(self.mca)
-        params, _ = _checked(lambda: self._problem.mca_params(preset_start_point(self._problem), spec),
-                             "params")
-        if spec.check is None:
-            return
-        try:
-            spec.check(params, Ts)
-        except ValueError as exc:
-            try:
-                spec.check(params, get_track("s-curve").Ts)
-            except ValueError:
-                raise FieldError("params", str(exc)) from None
-            raise FieldError(field, f"{exc} (or hold an admissible value in params)") from None
-
-    def _check_sampler_options(self) -> None:
-        """Known names for this sampler, finite and bounded counts; then the sampler itself is built
-        once, so its own checks run now and not in the worker."""
-        valid = SETTING_NAMES[self.sampler]
-        for name, value in self.sampler_options.items():
-            where = f"sampler_options.{name}"
-            if name not in valid:
-                raise FieldError(where, f"not a setting of sampler {self.sampler!r} "
-                                        f"(valid: {_names(valid) or 'none'})")
-            if isinstance(value, int) and not isinstance(value, bool):
-                if abs(value) > 2**53:
-                    raise FieldError(where, f"must be finite, got an integer of {len(str(value))} digits")
-                if name in _COUNT_SETTINGS and value > MAX_COUNT_SETTING:
-                    raise FieldError(where, f"at most {MAX_COUNT_SETTING}, got {value}")
-        _checked(lambda: make_sampler(self.sampler, self._problem.space, self.budget, self.seed,
-                                      **self.sampler_options), "sampler_options")
-
-    # -- storage ------------------------------------------------------------------------------
-    def as_dict(self) -> dict[str, Any]:
-        """The JSON the store keeps (``from_mapping`` of it gives the same study); a single-track
-        study's has no ride-set fields."""
-        return self.model_dump(mode="json", exclude=None if self.tracks else set(RIDE_SET_FIELDS))
-
+    # -- reading --------------------------------------------------------------------------------
     @classmethod
-    def from_mapping(cls, data: Any) -> Study:
-        """The one validation of a study (from the API body, the CLI's arguments or the store)."""
+    def parse(cls, data: Any) -> Study:
+        """The record of new input, types and bounds checked (pydantic); nothing read or built."""
         if not isinstance(data, Mapping):
             raise StudyConfigError("study", "expected a mapping of fields")
         try:
@@ -384,39 +189,309 @@ class Study(StudyCell):
             errors = field_errors(exc)
             raise StudyConfigError(errors[0].field, errors[0].message, errors) from None
 
+    @classmethod
+    def submit(cls, data: Any) -> Study:
+        """The one validation of a new study (the API body, the CLI's arguments): :meth:`parse`, then
+        every rule against the MCA, preset, track(s), plant and sampler; returns the record to store
+        (its CSV and plant files read into it), resolved."""
+        record = cls.parse(data)
+        try:
+            return record.resolve(check=True).study
+        except FieldError as exc:
+            raise StudyConfigError(exc.field, exc.message) from None
+
+    @classmethod
+    def stored(cls, config: Mapping[str, Any]) -> Study:
+        """A record as the store keeps it: migrated to :data:`SCHEMA_VERSION` (:func:`migrate`), not
+        validated (its rules were checked when it was submitted, under the rules of that day)."""
+        data = migrate(config)
+        data["space"] = {name: SpaceOverride.model_construct(**entry)
+                         for name, entry in data["space"].items()}
+        fields = {name: data[name] for name in cls.model_fields if name in data}
+        return cls.model_construct(_fields_set=set(fields), **fields)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The JSON the store keeps (:meth:`stored` of it gives the same record); a single-track
+        study's has no ride-set fields."""
+        return self.model_dump(mode="json", exclude=None if self.tracks else set(RIDE_SET_FIELDS))
+
+    # -- resolving ------------------------------------------------------------------------------
+    def resolve(self, *, check: bool = False) -> ResolvedStudy:
+        """What a run needs from this record: the files read (a CSV track, a plant file, CSV rides;
+        kept in the record so a resume never reads them again), the tuning problem and ride set built.
+        ``check``: the rules of a new study too (the rules below), each raising a FieldError on
+        its field; a stored record is built without them."""
+        if self._resolved is not None and not check:
+            return self._resolved
+        record = self._with_files(check)
+        if check:
+            check_study(record)
+        problem = build_problem(record)
+        if check:
+            check_runnable(record, problem)
+        ride_set = None
+        if record.tracks:
+            problem, ride_set = build_ride_set(record, problem)
+        if check and record.sampler_options:
+            check_sampler_options(record, problem)
+        resolved = ResolvedStudy(study=record, problem=problem, ride_set=ride_set)
+        record._resolved = resolved
+        if record is not self:
+            self._resolved = resolved
+        return resolved
+
+    def _with_files(self, check: bool) -> Study:
+        """This record with its MCA name normalised and its files read into it (a copy when any of
+        that changes it)."""
+        spec = _checked(lambda: get_mca(self.mca), "mca")
+        update: dict[str, Any] = {}
+        if spec.name != self.mca:
+            update["mca"] = spec.name
+        if check:
+            check_ride_set_fields(self)
+        if self.tracks:
+            update["track"] = self.tracks[0]
+            texts = _ride_texts(self)
+            if texts != self.tracks_csv:
+                update["tracks_csv"] = texts
+        elif self.track_csv is None:
+            text = _checked(lambda: csv_snapshot(self.track), "track")
+            if text is not None:
+                update["track_csv"] = text
+        if self.plant is not None and self.plant_yaml is None:
+            update["plant_yaml"] = _checked(lambda: read_input_file(self.plant), "plant")
+        if check:
+            update["params"] = checked_params(self, spec)
+        update = {k: v for k, v in update.items() if getattr(self, k) != v}
+        return self.model_copy(update=update) if update else self
+
+    def problem(self) -> TuningProblem:
+        """The tuning problem: the preset with this study's scale and overrides applied (built once);
+        of a ride set, its first ride's (``ride_set()`` scores every ride)."""
+        return self.resolve().problem
+
+    def ride_set(self) -> RideSet | None:
+        """The ride set a ride-set study scores each candidate on (None for a single-track study)."""
+        return self.resolve().ride_set
+
     def store_fields(self) -> dict[str, Any]:
         """The study table's searchable columns."""
         several_k = len(self.scales) > 1  # no fixed-k column of the MF table
-        return {"mca": self.mca, "scale": None if several_k else self._problem.scale, "preset": self.preset,
+        scale = None if several_k else self.problem().scale
+        return {"mca": self.mca, "scale": scale, "preset": self.preset,
                 "track": ",".join(self.tracks)[:200] if self.tracks else self.track,
                 "sampler": self.sampler, "seed": self.seed, "budget": self.budget,
                 "batch_size": self.batch_size, "name": self.name, "sweep_id": self.sweep_id}
 
 
-StudyConfig = Study
-"""The name the runner, the store and the tests have long used for :class:`Study`."""
+@dataclasses.dataclass(frozen=True)
+class ResolvedStudy:
+    """A study record with what it resolves to: the tuning problem and (of a ride set) the ride set."""
+
+    study: Study
+    problem: TuningProblem
+    ride_set: RideSet | None = None
+
+
+def migrate(config: Mapping[str, Any]) -> dict[str, Any]:
+    """A stored record brought to :data:`SCHEMA_VERSION`, explicitly, one version step at a time.
+
+    0 → 1: a record from before records carried a version. Its fields are those of today's record
+    or fewer (the record only ever gained fields: ``start_from_preset``, ``sampler_options``,
+    ``track_csv``, ``plant_yaml``, ``params``, the ride-set fields); a missing field takes the
+    meaning it had when the record was stored: the first records' studies started from a random
+    point (``start_from_preset`` false), every other missing field its default (an empty mapping,
+    no snapshot: a CSV track or plant file of such a record is read when the study is resolved)."""
+    data = dict(config)
+    version = data.get("schema_version", 0)
+    if not isinstance(version, int) or not 0 <= version <= SCHEMA_VERSION:
+        raise FieldError("schema_version", f"a record of version {version!r}; this mcatune reads "
+                                           f"versions 0 to {SCHEMA_VERSION}")
+    if version == 0:
+        data.setdefault("start_from_preset", False)
+        data["schema_version"] = 1
+    defaults = {name: f.get_default(call_default_factory=True) for name, f in Study.model_fields.items()
+                if not f.is_required()}
+    return {**defaults, **data}
+
+
+def build_problem(study: Study) -> TuningProblem:
+    """The study's tuning problem: its preset with the study's scale, weights, ranges and held values."""
+    preset = _checked(lambda: load_tuning_preset(study.mca, study.preset), "preset")
+    weights = CostWeights(**{**preset.weights.as_dict(), **study.weights})
+    space = _space_with_overrides(study, preset.space) if study.space else preset.space
+    fixed, assumptions = dict(preset.fixed), preset.assumptions
+    if study.params:
+        space = SearchSpace(tuple(p for p in space.params if p.name not in study.params))
+        fixed = {**fixed, **study.params}
+        held = ", ".join(f"{k}={v}" for k, v in study.params.items())
+        assumptions = (*assumptions, f"held fixed by the study (not searched): {held}")
+    given = study.scale if study.scale is not None else study.scales[0] if study.scales else None
+    scale = None if "k" in space.names else (given if given is not None else preset.scale)
+    from mcas.plant.profile import load_plant_profile
+
+    plant = _checked(lambda: load_plant_profile(study.plant, text=study.plant_yaml), "plant") \
+        if study.plant else None
+    track_csv = study.tracks_csv.get(study.track) if study.tracks else study.track_csv
+    return _checked(lambda: TuningProblem(
+        mca=study.mca, space=space, track=study.track, track_csv=track_csv, plant=plant,
+        criteria=preset.criteria, weights=weights, fixed=fixed, scale=scale,
+        base_preset=preset.base_preset, assumptions=assumptions), "study")
+
+
+def _space_with_overrides(study: Study, space: SearchSpace) -> SearchSpace:
+    params = {p.name: p for p in space.params}
+    for name, entry in study.space.items():
+        params[name] = _checked(lambda e=entry, n=name: Param(n, e.low, e.high, log=e.log), f"space.{name}")
+    return SearchSpace(tuple(params.values()))
+
+
+def build_ride_set(study: Study, problem: TuningProblem) -> tuple[TuningProblem, RideSet]:
+    """The study's :class:`RideSet`; its assumptions join the problem's (what a trial is scored by)."""
+    how = f"q{study.q!r}" if study.aggregate == "quantile" else study.aggregate
+    rides = tuple((name, study.tracks_csv.get(name)) for name in study.tracks)
+    rs = _checked(lambda: RideSet(problem=problem, rides=rides, aggregate=how, scales=tuple(study.scales),
+                                  feasibility=study.feasibility), "")
+    problem = dataclasses.replace(problem, assumptions=(*problem.assumptions, *rs.assumptions))
+    return problem, dataclasses.replace(rs, problem=problem)
+
+
+def _ride_texts(study: Study) -> dict[str, str]:
+    """Each CSV ride of ``tracks`` read once, into ``tracks_csv`` (in the order of ``tracks``)."""
+    texts = dict(study.tracks_csv)
+    for i, name in enumerate(study.tracks):
+        if name not in texts:
+            text = _checked(lambda n=name: csv_snapshot(n), f"tracks.{i}")
+            if text is not None:
+                texts[name] = text
+    return {name: texts[name] for name in study.tracks if name in texts}
+
+
+# -- the rules of a new study: each checked here, once, for every face -------------------------
+def check_ride_set_fields(study: Study) -> None:
+    """The ride-set fields agree with each other (a single-track study gives none of them)."""
+    if not study.tracks:
+        for name in RIDE_SET_FIELDS:
+            if getattr(study, name) != type(study).model_fields[name].default:
+                raise FieldError(name, "applies to a ride set only: give tracks")
+        return
+    for i, name in enumerate(study.tracks):
+        if name in study.tracks[:i]:
+            raise FieldError(f"tracks.{i}", f"{name!r} is listed twice")
+    for name in study.tracks_csv:
+        if name not in study.tracks:
+            raise FieldError(f"tracks_csv.{name}", "not a ride of tracks")
+    if "track" in study.model_fields_set and study.track != study.tracks[0]:
+        raise FieldError("track", "give either track or tracks (a ride set's track is its first ride)")
+    if study.track_csv is not None:
+        raise FieldError("track_csv", "a ride set keeps its CSV rides in tracks_csv")
+    if (study.aggregate == "quantile") != (study.q is not None):
+        raise FieldError("q", "required with aggregate 'quantile', and only with it")
+    if study.scales and study.scale is not None:
+        raise FieldError("scales", "give either scale or scales")
+
+
+def check_study(study: Study) -> None:
+    """The rules of a new study against its files, preset, weights and search ranges (the record's
+    files already read into it)."""
+    if study.track_csv is not None and len(study.track_csv) > MAX_TRACK_CSV_CHARS:
+        raise FieldError("track_csv", f"{len(study.track_csv)} characters; at most {MAX_TRACK_CSV_CHARS}")
+    total = sum(len(t) for t in study.tracks_csv.values())
+    if total > MAX_TRACK_CSV_CHARS:
+        raise FieldError("tracks_csv", f"{total} characters in all; at most {MAX_TRACK_CSV_CHARS}")
+    if study.plant_yaml is not None and study.plant is None:
+        raise FieldError("plant_yaml", "the text of the plant profile file named by plant")
+    if study.plant is not None:
+        from mcas.plant.profile import load_plant_profile
+
+        _checked(lambda: load_plant_profile(study.plant, text=study.plant_yaml), "plant")
+    preset = _checked(lambda: load_tuning_preset(study.mca, study.preset), "preset")
+    unknown = sorted(set(study.weights) - set(WEIGHT_NAMES))
+    if unknown:
+        raise FieldError(f"weights.{unknown[0]}", f"unknown weight; valid: {_names(WEIGHT_NAMES)}")
+    spec = get_mca(study.mca)
+    limits = {f["name"]: f["limits"] for f in spec.schema()}
+    for name, entry in study.space.items():
+        where = f"space.{name}"
+        spec.check_parameter_name(name, where, also=("k",))
+        if name in limits:
+            lim_lo, lim_hi = limits[name]
+            if entry.low < lim_lo or entry.high > lim_hi:
+                raise FieldError(where, f"[{entry.low}, {entry.high}] leaves the admissible range "
+                                        f"[{lim_lo}, {lim_hi}]")
+    searched = {*preset.space.names, *study.space}
+    if study.params and not searched - set(study.params):
+        raise FieldError("params", "holds every searched parameter; nothing is left to tune")
+    if study.scale is not None and "k" in searched:
+        raise FieldError("scale", f"preset {study.mca}/{study.preset} tunes the outer scale k; "
+                                  "leave scale empty or choose a fixed-k preset")
+
+
+def checked_params(study: Study, spec: Any) -> dict[str, Any]:
+    """``params`` checked against the MCA (names, admissible ranges, cross-field rules) and
+    normalised to the values the parameter object holds (floats, or true/false)."""
+    for name in study.params:
+        if name == "k":
+            raise FieldError("params.k", "the outer scale is not an MCA parameter; use scale")
+        spec.check_parameter_name(name, f"params.{name}")
+        if name in study.space:
+            raise FieldError(f"params.{name}", "also given in space; hold it or search it, not both")
+    held = _checked(lambda: make_params(spec.params_type, study.params, where="params"), "params")
+    return {name: getattr(held, name) for name in study.params}
+
+
+def check_runnable(study: Study, problem: TuningProblem) -> None:
+    """Refuse now what would fail every evaluation (``MCASpec.check``: held horizons with Nc > Np,
+    or a T_mpc that is not whole track samples) rather than spend the budget on it. Checked on the
+    start point on every ride; what it holds fixed (T_mpc is never searched) holds for the whole
+    study. When the same parameters run on the packaged s-curve, the ride's sample time is at fault
+    (``track``, ``tracks.<i>``)."""
+    spec = get_mca(study.mca)
+    params, _ = _checked(lambda: problem.mca_params(preset_start_point(problem), spec), "params")
+    rides = [(f"tracks.{i}", name, study.tracks_csv.get(name)) for i, name in enumerate(study.tracks)] \
+        if study.tracks else [("track", study.track, study.track_csv)]
+    for field, name, text in rides:
+        Ts = _checked(lambda n=name, t=text: resolve_track(n, t).Ts, field)
+        if spec.check is None:
+            continue
+        try:
+            spec.check(params, Ts)
+        except McatuneError as exc:
+            try:
+                spec.check(params, get_track("s-curve").Ts)
+            except McatuneError:
+                raise FieldError("params", str(exc)) from None
+            raise FieldError(field, f"{exc} (or hold an admissible value in params)") from None
+
+
+def check_sampler_options(study: Study, problem: TuningProblem) -> None:
+    """Known names for this sampler, finite and bounded counts; then the sampler itself is built
+    once, so its own checks run now (each on ``sampler_options.<name>``) and not in the worker."""
+    valid = SETTING_NAMES[study.sampler]
+    for name, value in study.sampler_options.items():
+        where = f"sampler_options.{name}"
+        if name not in valid:
+            raise FieldError(where, f"not a setting of sampler {study.sampler!r} "
+                                    f"(valid: {_names(valid) or 'none'})")
+        if isinstance(value, int) and not isinstance(value, bool):
+            if abs(value) > 2**53:
+                raise FieldError(where, f"must be finite, got an integer of {len(str(value))} digits")
+            if name in _COUNT_SETTINGS and value > MAX_COUNT_SETTING:
+                raise FieldError(where, f"at most {MAX_COUNT_SETTING}, got {value}")
+    _checked(lambda: make_sampler(study.sampler, problem.space, study.budget, study.seed,
+                                  **study.sampler_options), "sampler_options")
 
 
 def _checked(make: Any, field: str) -> Any:
-    """``make()``, a lower layer's ValueError/OSError raised as a :class:`FieldError` on ``field``
-    (a FieldError it raised itself keeps its own, finer field)."""
+    """``make()``; a lower layer's error placed under ``field`` (``sampler_options`` +
+    ``archive_size``); a :class:`FieldError` already names its full path and passes unchanged.
+    Only the error family is caught: anything else is a bug and reaches the face as one."""
     try:
         return make()
     except FieldError:
         raise
-    except (SamplerError, ValueError, OSError, TypeError) as exc:
-        raise FieldError(field, str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
-
-
-def _checked_ride_set(make: Any) -> RideSet:
-    """``make()``; the ride set's own errors (``"scales: ..."``) as a :class:`FieldError` on their field."""
-    try:
-        return make()
-    except ValueError as exc:
-        field, sep, message = str(exc).partition(": ")
-        if not (sep and field in RIDE_SET_FIELDS):
-            field, message = "tracks", str(exc)
-        raise FieldError(field, message) from None
+    except McatuneError as exc:
+        raise exc.within(field) from None
 
 
 def field_errors(exc: ValidationError, drop: int = 0) -> tuple[FieldError, ...]:

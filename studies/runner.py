@@ -30,7 +30,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from studies.config import StudyConfig
+from mcas.errors import FieldError
+from studies.config import Study
 from studies.replay import replay
 from studies.store import LeaseLost, Store
 from studies.trials import StoredTrial, best_trial
@@ -87,7 +88,7 @@ class RunOutcome:
     error: str | None = None
 
 
-def best_ride_artifact(study: StudyConfig, params: Mapping[str, Any],
+def best_ride_artifact(study: Study, params: Mapping[str, Any],
                        tuning_assumptions: tuple[str, ...] = ()) -> dict[str, Any]:
     """The best trial's ride (:func:`studies.replay.replay`) as the artifact the faces plot and export."""
     ride = replay(study, params)
@@ -106,10 +107,10 @@ def _stop_interrupted(store: Store, study_id: str, owner: str, on_interrupt: str
         pass  # another worker holds it already: nothing of ours to release
 
 
-def _start(store: Store, study_id: str) -> tuple[StudyConfig, Any, dict[str, Any] | None]:
+def _start(store: Store, study_id: str) -> tuple[Study, Any, dict[str, Any] | None]:
     """(study, sampler, last checkpoint): the sampler restored from the checkpoint, or a fresh one
     that first evaluates the preset's start point (``start_from_preset``)."""
-    config = StudyConfig.from_mapping(store.get_study(study_id)["config"])
+    config = Study.stored(store.get_study(study_id)["config"])
     problem = config.problem()
     ckpt = store.latest_checkpoint(study_id)
     with quiet_optuna():
@@ -122,8 +123,8 @@ def _start(store: Store, study_id: str) -> tuple[StudyConfig, Any, dict[str, Any
     return config, sampler, None
 
 
-def _batch_size_fixed(store: Store, study_id: str, owner: str, config: StudyConfig,
-                      backend: Backend) -> StudyConfig:
+def _batch_size_fixed(store: Store, study_id: str, owner: str, config: Study,
+                      backend: Backend) -> Study:
     """The study with its batch size: a study queued without one takes the backend's parallelism (its
     worker count), recorded with the study before the first batch, so that a resume on any worker
     replays the same batches."""
@@ -131,10 +132,10 @@ def _batch_size_fixed(store: Store, study_id: str, owner: str, config: StudyConf
         return config
     batch_size = max(1, int(getattr(backend, "workers", 1)))
     store.record_batch_size(study_id, owner, batch_size)
-    return StudyConfig.from_mapping({**config.as_dict(), "batch_size": batch_size})
+    return config.model_copy(update={"batch_size": batch_size})
 
 
-def _scorer(config: StudyConfig, backend: Backend) -> Backend:
+def _scorer(config: Study, backend: Backend) -> Backend:
     """The backend a study's candidates are scored on: of a ride set, every candidate on every ride
     (one ``map_many`` per batch, so rides and candidates share the workers), the aggregate ranked."""
     ride_set = config.ride_set()
@@ -205,7 +206,7 @@ def run_study(store: Store, study_id: str, *, backend: Backend | None = None, ow
     or puts it back in the queue (``"requeue"``) and is then re-raised.
     """
     if on_interrupt not in ("cancel", "requeue"):
-        raise ValueError(f"on_interrupt: 'cancel' or 'requeue', got {on_interrupt!r}")
+        raise FieldError("on_interrupt", f"'cancel' or 'requeue', got {on_interrupt!r}")
     owner = owner or worker_id()
     if not leased and store.lease_job(owner, lease_ttl_s, study_id=study_id) != study_id:
         raw = store.get_study(study_id)
@@ -248,7 +249,7 @@ def run_study(store: Store, study_id: str, *, backend: Backend | None = None, ow
     return _finish(store, study_id, owner, config, hook.best, assumptions, on_interrupt)
 
 
-def _finish(store: Store, study_id: str, owner: str, config: StudyConfig, best: StoredTrial | None,
+def _finish(store: Store, study_id: str, owner: str, config: Study, best: StoredTrial | None,
             assumptions: tuple[str, ...], on_interrupt: str) -> RunOutcome:
     """Store the best ride and mark the study done. An interrupt here (every trial is stored) stops
     the study like one during the run: a resume only replays the best ride."""

@@ -34,7 +34,7 @@ from typing import Any
 from sqlalchemy import Engine, create_engine, event, exc, func, insert, literal, select, text, update
 from sqlalchemy.engine import Connection, make_url
 
-from mcas.errors import names
+from mcas.errors import FieldError, names
 from studies import track_texts
 from studies.schema import (
     PENALTY_COLUMNS,
@@ -341,7 +341,7 @@ class Store:
 
     def _page(self, q, sweep_id: str | None, status: str | None, offset: int, limit: int | None):
         if offset < 0 or (limit is not None and limit < 0):
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+            raise FieldError("offset", f"must be >= 0, got {offset}/{limit}")
         q = self._filtered(q, sweep_id, status).order_by(study.c.created_at, study.c.id)
         return q.offset(offset).limit(limit) if offset or limit is not None else q
 
@@ -357,7 +357,7 @@ class Store:
     def set_status(self, study_id: str, status: str, error: str | None = None,
                    conn: Connection | None = None) -> None:
         if status not in STUDY_STATUSES:
-            raise ValueError(f"status: must be one of {names(STUDY_STATUSES)}, got {status!r}")
+            raise FieldError("status", f"must be one of {names(STUDY_STATUSES)}, got {status!r}")
         stmt = update(study).where(study.c.id == study_id).values(status=status, error=error,
                                                                    updated_at=now())
         if conn is not None:
@@ -425,7 +425,7 @@ class Store:
     def trials_page(self, study_id: str, offset: int = 0, limit: int = 100) -> list[dict[str, Any]]:
         """Trials ``offset .. offset + limit - 1`` in trial-number order (the REST API's paging)."""
         if offset < 0 or limit < 0:
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+            raise FieldError("offset", f"must be >= 0, got {offset}/{limit}")
         with self.engine.connect() as conn:
             rows = conn.execute(select(trial).where(trial.c.study_id == study_id)
                                 .order_by(trial.c.number).offset(offset).limit(limit)).mappings()

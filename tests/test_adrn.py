@@ -10,6 +10,7 @@ import criteria
 from mcas.algorithms import adrn
 from mcas.algorithms.adrn import ADRNParams, ADRNStepper, adaptation_cost, run
 from mcas.algorithms.base import make_params
+from mcas.errors import McatuneError
 from mcas.motion import G, scale
 from mcas.pipeline import simulate_ride
 from mcas.tracks import get_track
@@ -178,12 +179,12 @@ def test_run_equals_step_and_reset_reproduces():
     ({"w9": 1.0}, "w9"),
 ])
 def test_bad_parameters_name_the_field(values, field):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         make_params(ADRNParams, values)
 
 
 def test_bad_sample_time_rejected():
-    with pytest.raises(ValueError, match="Ts"):
+    with pytest.raises(McatuneError, match="Ts"):
         ADRNStepper(ADRNParams(), 0.0)
 
 

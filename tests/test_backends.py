@@ -134,12 +134,12 @@ def test_sigterm_stops_a_ray_worker_and_hands_its_study_back(ray_cluster, tmp_pa
     import sys
     import time
 
-    from studies.config import StudyConfig
+    from studies.config import Study
     from studies.store import Store
 
     db = f"sqlite:///{tmp_path / 'ray.db'}"
     store = Store(db)
-    cfg = StudyConfig.from_mapping({"mca": "zyro", "preset": "AT2", "budget": 400, "seed": 3,
+    cfg = Study.submit({"mca": "zyro", "preset": "AT2", "budget": 400, "seed": 3,
                                     "batch_size": 2})
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     address = ray.get_runtime_context().gcs_address  # the module's cluster: no second one

@@ -10,6 +10,7 @@ import criteria
 from mcas.algorithms import adsk, clg
 from mcas.algorithms.base import make_params
 from mcas.blocks.filters import DiscreteFilter, highpass_2nd
+from mcas.errors import McatuneError
 from mcas.motion import G, scale
 from mcas.pipeline import simulate_ride
 from mcas.plant.profile import PlantProfile
@@ -213,17 +214,17 @@ def test_adsk_returns_to_initial_parameters_without_motion():
 
 
 def test_bad_parameters_are_rejected_naming_the_field():
-    with pytest.raises(ValueError, match="alpha_zeta"):
+    with pytest.raises(McatuneError, match="alpha_zeta"):
         make_params(clg.CLGParams, {"alpha_zeta": -1.0})
-    with pytest.raises(ValueError, match="roll_rate_limit"):
+    with pytest.raises(McatuneError, match="roll_rate_limit"):
         make_params(clg.CLGParams, {"roll_rate_limit": 0.0})
-    with pytest.raises(ValueError, match="alpha_omega_n"):
+    with pytest.raises(McatuneError, match="alpha_omega_n"):
         make_params(adsk.ADSKParams, {"alpha_omega_n": 5.0})  # initial value outside [ω_n,min, ω_n,max]
-    with pytest.raises(ValueError, match="K_min"):
+    with pytest.raises(McatuneError, match="K_min"):
         make_params(adsk.ADSKParams, {"K_min": 1.0, "K_max": 0.9})
-    with pytest.raises(ValueError, match="adapt_step"):
+    with pytest.raises(McatuneError, match="adapt_step"):
         make_params(adsk.ADSKParams, {"adapt_step": 2.0})
-    with pytest.raises(ValueError, match="R0"):
+    with pytest.raises(McatuneError, match="R0"):
         clg.run(scale(s_curve(), 0.4), clg.CLGParams(), plant=PlantProfile(ee_initial=(-0.35, 0.0, 2.292)))
 
 

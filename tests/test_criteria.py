@@ -23,6 +23,7 @@ from criteria.penalties import (
 from criteria.report import TABLE_COLUMNS
 from criteria.scale_factors import internal_scale_factor, mca_scale_factor, translational_ratio
 from criteria.well_tuned_index import mf_from_groups
+from mcas.errors import McatuneError
 from mcas.motion import G
 from mcas.plant.profile import WorkspaceLimits
 
@@ -352,25 +353,25 @@ def test_bits_table_row_columns_and_MF():
 def test_non_finite_input_names_field_and_row(field, row):
     x = np.zeros(N)
     x[row] = np.nan
-    with pytest.raises(ValueError, match=rf"{field}.*row {row}"):
+    with pytest.raises(McatuneError, match=rf"{field}.*row {row}"):
         evaluate(nominal(**{field: x, "a_Sy": np.zeros(N)}))
 
 
 def test_bad_ee_pose_names_row_and_column():
     pose = np.tile((2.678, 0.0, 2.292, 0.0, 0.0, 0.0), (N, 1))
     pose[3, 2] = np.inf
-    with pytest.raises(ValueError, match=r"ee_pose.*row 3.*z_E"):
+    with pytest.raises(McatuneError, match=r"ee_pose.*row 3.*z_E"):
         evaluate(nominal(ee_pose=pose))
-    with pytest.raises(ValueError, match="ee_pose"):
+    with pytest.raises(McatuneError, match="ee_pose"):
         evaluate(nominal(ee_pose=pose[:, :5]))
 
 
 def test_wrong_length_and_time_are_named():
-    with pytest.raises(ValueError, match="omega_x"):
+    with pytest.raises(McatuneError, match="omega_x"):
         evaluate(nominal(omega_x=np.zeros(N - 1)))
     t = 0.01 * np.arange(N)
     t[10] = t[9]
-    with pytest.raises(ValueError, match=r"t: not strictly increasing at row 10"):
+    with pytest.raises(McatuneError, match=r"t: not strictly increasing at row 10"):
         evaluate(nominal(t=t))
 
 

@@ -10,6 +10,7 @@ from criteria import evaluate, get_profile
 from criteria.finite_difference import time_derivative
 from criteria.good_criterion import good_criterion, normalized_good_criterion
 from criteria.performance_indicator import average_square_error, performance_indicator
+from mcas.errors import McatuneError
 
 N1 = 401            # samples t_0 … t_N
 N = N1 - 1
@@ -113,7 +114,7 @@ def test_pouliot_error_measure_rms_versus_mse():
     mse = evaluate(m, P.with_overrides(pi_error_measure="mse")).performance
     assert rms.lambda1f == pytest.approx(d) and mse.lambda1f == pytest.approx(d * d)
     assert rms.lambda1 == pytest.approx(100 * d / P.a_max, rel=1e-12)
-    with pytest.raises(ValueError, match="pi_error_measure"):
+    with pytest.raises(McatuneError, match="pi_error_measure"):
         average_square_error(e, "mae")
 
 
@@ -133,7 +134,7 @@ def test_finite_difference_schemes():
     edge1 = time_derivative(x, TS, "central2-edge1")
     np.testing.assert_allclose(edge1[1:-1], 2 * T[1:-1], atol=1e-10)
     assert edge1[0] == pytest.approx(TS, rel=1e-9)  # forward difference at the start
-    with pytest.raises(ValueError, match="derivative_scheme"):
+    with pytest.raises(McatuneError, match="derivative_scheme"):
         time_derivative(x, TS, "spline")
 
 

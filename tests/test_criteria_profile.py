@@ -7,6 +7,7 @@ import math
 import pytest
 
 from criteria import CriteriaProfile, get_profile, profile_names
+from mcas.errors import McatuneError
 
 
 def test_profile_names_are_the_thesis_presets():
@@ -43,7 +44,7 @@ def test_autotuning_presets_limit_values(name, k_S_min, k_S_max, k_a_min):
 
 
 def test_unknown_profile_name_is_named():
-    with pytest.raises(ValueError, match="no-such-profile"):
+    with pytest.raises(McatuneError, match="no-such-profile"):
         get_profile("no-such-profile")
 
 
@@ -59,7 +60,7 @@ def test_with_overrides_changes_only_named_fields_and_records_them():
 
 
 def test_unknown_override_field_is_named():
-    with pytest.raises(ValueError, match="omega_thresh"):
+    with pytest.raises(McatuneError, match="omega_thresh"):
         get_profile().with_overrides(omega_thresh=0.1)
 
 
@@ -67,30 +68,30 @@ def test_unknown_override_field_is_named():
                                    "h", "delta_S", "k_Jsc", "a_max", "omega_max"])
 @pytest.mark.parametrize("value", [-0.1, math.nan, math.inf])
 def test_negative_or_non_finite_threshold_is_named(field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         get_profile().with_overrides(**{field: value})
 
 
 @pytest.mark.parametrize("field", ["delta_O", "delta_S", "a_max", "omega_max"])
 def test_zero_divisor_fields_rejected(field):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         get_profile().with_overrides(**{field: 0.0})
 
 
 def test_inverted_scale_range_rejected():
-    with pytest.raises(ValueError, match="k_S_min"):
+    with pytest.raises(McatuneError, match="k_S_min"):
         get_profile().with_overrides(k_S_min=0.8, k_S_max=0.5)
 
 
 def test_k_O_above_one_rejected():
-    with pytest.raises(ValueError, match="k_O"):
+    with pytest.raises(McatuneError, match="k_O"):
         get_profile().with_overrides(k_O=1.5)
 
 
 @pytest.mark.parametrize(("field", "value"), [("derivative_scheme", "spline"), ("pi_error_measure", "mae"),
                                                ("pitch_in_C2", "yes"), ("delta_O", "0.17")])
 def test_bad_choice_or_type_is_named(field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         get_profile().with_overrides(**{field: value})
 
 

@@ -34,7 +34,7 @@ from service.dashboard.convergence import TrialDataError, convergence
 from service.dashboard.panels import FIG_5_15_PANELS, PanelDataError, fig_5_15_panels
 from service.dashboard.parameters import parameter_rows, params_yaml
 from service.dashboard.settings import DashboardSettings, DashboardSettingsError
-from studies.config import StudyConfig
+from studies.config import Study
 
 
 # -- Fig. 5.15 panels ---------------------------------------------------------------------------
@@ -158,7 +158,7 @@ def test_convergence_names_the_bad_row():
 # -- parameters ---------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def clrn_problem():
-    return StudyConfig(mca="CLRN", budget=5, scale=0.5).problem()
+    return Study(mca="CLRN", budget=5, scale=0.5).problem()
 
 
 def test_parameter_rows_carry_search_bounds(clrn_problem):
@@ -207,7 +207,7 @@ def client_and_study(tmp_path_factory):
 
     url = f"sqlite:///{tmp_path_factory.mktemp('dash') / 'd.db'}"
     store = Store(url)
-    config = StudyConfig(mca="CLRN", budget=4, scale=0.5, seed=1)
+    config = Study(mca="CLRN", budget=4, scale=0.5, seed=1)
     sid = store.create_study(config.store_fields(), config.as_dict())
     run_study(store, sid)
     queued = store.create_study(config.store_fields(), config.as_dict())
@@ -263,7 +263,7 @@ def test_study_track_is_the_studys_own_track(client_and_study, tmp_path):
     own = client.get(f"/api/dashboard/studies/{sid}/track").json()
     assert own == client.get("/api/dashboard/tracks/s-curve").json()
     path = write_track_csv(get_track("lane-change"), tmp_path / "ride.csv")
-    config = StudyConfig(mca="CLRN", budget=2, scale=0.5, track=str(path))
+    config = Study(mca="CLRN", budget=2, scale=0.5, track=str(path))
     csv_sid = store.create_study(config.store_fields(), config.as_dict())
     path.unlink()
     track = client.get(f"/api/dashboard/studies/{csv_sid}/track").json()

@@ -16,7 +16,7 @@ import time
 import numpy as np
 from dashboard_live import Server, browser_or_skip, launch_chromium, new_page, output_dir
 
-from studies.config import StudyConfig
+from studies.config import Study
 
 SCALES = (0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
@@ -30,7 +30,7 @@ def seed_full_grid(url: str, n_trials: int = 2000) -> int:
     rng = np.random.default_rng(0)
     n = 0
     for mca in mca_names():
-        base = StudyConfig(mca=mca, budget=n_trials, scale=0.4, seed=0)
+        base = Study(mca=mca, budget=n_trials, scale=0.4, seed=0)
         for k in SCALES:
             sid = store.create_study({**base.store_fields(), "scale": k}, {**base.as_dict(), "scale": k})
             store.lease_job("seed", 600.0, study_id=sid)

@@ -6,6 +6,7 @@ import pytest
 from mcas.algorithms.clrn import CLRNParams, CLRNStepper, run
 from mcas.blocks.filters import DiscreteFilter, complementary, highpass_2nd, highpass_3rd, lowpass_2nd
 from mcas.blocks.slew import rate_limit
+from mcas.errors import McatuneError
 from mcas.motion import G, scale
 from mcas.registry import get_mca
 from mcas.tracks.s_curve import s_curve
@@ -52,7 +53,7 @@ def test_rate_limit_never_exceeded_and_reaches_target():
     assert np.max(np.abs(np.diff(y))) <= 0.1 * TS + 1e-15
     assert y[405] == pytest.approx(0.3)
     assert y[-1] == pytest.approx(0.0)
-    with pytest.raises(ValueError, match="rate"):
+    with pytest.raises(McatuneError, match="rate"):
         rate_limit(u, 0.0, TS)
 
 
@@ -99,5 +100,5 @@ def test_clrn_presets_and_schema():
     assert presets["thesis"].hp_omega_n == 0.001 and presets["thesis"].lp_zeta == 1.4  # Tab. B.4
     names = [p["name"] for p in spec.schema()]
     assert "hp_omega_n" in names and all(p["unit"] for p in spec.schema())
-    with pytest.raises(ValueError, match="unknown preset"):
+    with pytest.raises(McatuneError, match="unknown preset"):
         spec.preset("nope")

@@ -14,6 +14,7 @@ from mcas.blocks.nonlinear_scale import nonlinear_scale
 from mcas.blocks.riccati import simulator_states, sivan_problem, solve_washout, telban_problem
 from mcas.blocks.state_space import DiscreteStateSpace
 from mcas.blocks.vestibular import VestibularModelError, observable_canonical, vestibular_model
+from mcas.errors import McatuneError
 from mcas.motion import G, scale
 from mcas.tracks.track import track_from_lateral_acceleration
 
@@ -108,7 +109,7 @@ def test_observable_canonical_and_improper_models_rejected():
         vestibular_model("OpS").state_space(("a_y", "phi"), ("f", "omega"), r_Sz=0.55)
     with pytest.raises(VestibularModelError, match="inputs"):
         vestibular_model("OpS").state_space(("a_y", "a_y"))
-    with pytest.raises(ValueError, match="known"):
+    with pytest.raises(McatuneError, match="known"):
         vestibular_model("nope")
     assert vestibular_model("OpT").name == "Telban" and vestibular_model("optym").name == "Young-Meiry"
 
@@ -283,7 +284,7 @@ def test_nonlinear_scale_curve():
     left = (nonlinear_scale(am, s0, s1, am, bm) - nonlinear_scale(am - h, s0, s1, am, bm)) / h
     assert left == pytest.approx(s1, abs=1e-4)
     assert np.all(np.diff(b) >= 0)   # monotone for these slopes
-    with pytest.raises(ValueError, match="a_max"):
+    with pytest.raises(McatuneError, match="a_max"):
         nonlinear_scale(a, 1, 1, 0.0, 1)
 
 
@@ -292,13 +293,13 @@ def test_nonlinear_scale_curve():
                                                ("OpTYM", "tilt_rate_limit", 0.0)])
 def test_bad_parameters_name_the_field(name, field, value):
     spec, _ = SPECS[name]
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         make_params(spec.params_type, {field: value})
 
 
 def test_unsolvable_design_gives_clear_error():
     p = dataclasses.replace(opt.OpTParams(), r2=0.0)   # bypasses make_params: R not positive definite
-    with pytest.raises(ValueError, match="OpT: weights: r2"):
+    with pytest.raises(McatuneError, match="OpT: weights: r2"):
         opt.run_opt(scale(_track(np.zeros(100)), 0.4), p)
 
 

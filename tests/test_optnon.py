@@ -11,6 +11,7 @@ from stepping import assert_steps_equal_run
 import criteria
 from mcas.algorithms import optnon as on
 from mcas.blocks.riccati import solve_shifted_riccati, solve_washout
+from mcas.errors import McatuneError
 from mcas.motion import scale
 from mcas.pipeline import simulate_ride
 from mcas.tracks import get_track
@@ -96,9 +97,9 @@ def test_riccati_per_step_agrees_with_interpolated_table(s_curve):
 def test_bad_parameters_are_rejected_naming_the_field():
     from mcas.algorithms.base import make_params
 
-    with pytest.raises(ValueError, match="tau_OK"):
+    with pytest.raises(McatuneError, match="tau_OK"):
         make_params(on.OpTNonParams, {"tau_OK": 0.0})
-    with pytest.raises(ValueError, match="eta"):
+    with pytest.raises(McatuneError, match="eta"):
         solve_shifted_riccati(on.problem(P), -1.0)
 
 

@@ -12,6 +12,7 @@ import criteria
 from mcas.algorithms import exmpcfk as fk
 from mcas.algorithms import mpc
 from mcas.algorithms.base import make_params
+from mcas.errors import McatuneError
 from mcas.motion import G, scale
 from mcas.pipeline import simulate_ride
 from mcas.tracks import get_track
@@ -103,13 +104,13 @@ def test_exmpcfk_explicit_equals_online_along_a_trajectory(s_curve):
 
 
 def test_exmpcfk_bad_parameters_name_the_field(s_curve):
-    with pytest.raises(ValueError, match="N"):
+    with pytest.raises(McatuneError, match="N"):
         fk.run(scale(s_curve, 0.4), fk.ExMPCFKParams(N=2.5))
-    with pytest.raises(ValueError, match="T_mpc"):
+    with pytest.raises(McatuneError, match="T_mpc"):
         fk.run(scale(s_curve, 0.4), fk.ExMPCFKParams(T_mpc=0.13))
-    with pytest.raises(ValueError, match="q_y3"):
+    with pytest.raises(McatuneError, match="q_y3"):
         make_params(fk.ExMPCFKParams, {"q_y3": -1.0})
-    with pytest.raises(ValueError, match="r1"):
+    with pytest.raises(McatuneError, match="r1"):
         fk.build_qp(fk.ExMPCFKParams(r1=0.0))
 
 
@@ -124,7 +125,7 @@ def test_oversampling_is_a_whole_number_of_track_samples(T_mpc, Ts, ratio):
     if ratio is not None:
         assert oversampling(T_mpc, Ts, "X.T_mpc") == ratio
         return
-    with pytest.raises(ValueError, match=r"^X\.T_mpc: ") as err:
+    with pytest.raises(McatuneError, match=r"^X\.T_mpc: ") as err:
         oversampling(T_mpc, Ts, "X.T_mpc")
     found = re.search(r"nearest are ([0-9.e-]+) s(?: or ([0-9.e-]+) s)?", str(err.value))
     nearest = [float(v) for v in found.groups() if v]
@@ -182,11 +183,11 @@ def test_mpc_run_equals_step(s_curve):
 
 
 def test_mpc_bad_parameters_name_the_field(s_curve):
-    with pytest.raises(ValueError, match="Nc"):
+    with pytest.raises(McatuneError, match="Nc"):
         mpc.build_qp(mpc.MPCParams(Np=3, Nc=4))
-    with pytest.raises(ValueError, match="Np"):
+    with pytest.raises(McatuneError, match="Np"):
         mpc.build_qp(mpc.MPCParams(Np=3.5))
-    with pytest.raises(ValueError, match="T_mpc"):
+    with pytest.raises(McatuneError, match="T_mpc"):
         mpc.run(scale(s_curve, 0.4), mpc.MPCParams(T_mpc=0.03))
 
 

@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from mcas.algorithms import base
+from mcas.errors import McatuneError
 from mcas.registry import get_mca
 
 
@@ -38,5 +39,5 @@ def test_an_mca_without_a_retuned_preset_keeps_its_default(monkeypatch, tmp_path
     assert clrn.preset("default") == dataclasses.replace(clrn.params_type(), hp_zeta=0.9)
     assert zyro.preset("default") == zyro.params_type() and "s-curve" not in zyro.presets()
     path.write_text("clrn:\n  params: {hp_zeta: -1.0}\n")
-    with pytest.raises(ValueError, match="ride-set preset CLRN/default"):
+    with pytest.raises(McatuneError, match="ride-set preset CLRN/default"):
         clrn.presets()

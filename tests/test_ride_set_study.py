@@ -115,7 +115,7 @@ def test_every_trial_of_a_ride_set_study_stores_mf_per_ride(db_url):
     ``rides`` each ride's scores, which are the one cost function's on that ride; the best is the best
     aggregate."""
     store = Store(db_url)
-    config = Study.from_mapping(RIDES)
+    config = Study.submit(RIDES)
     sid = store.create_study(config.store_fields(), config.as_dict())
     assert run_study(store, sid).status == "done"
     trials = store.trials(sid)
@@ -137,7 +137,7 @@ def test_every_trial_of_a_ride_set_study_stores_mf_per_ride(db_url):
 def test_a_single_track_study_stores_no_ride_set_fields(db_url):
     store = Store(db_url)
     single = {key: value for key, value in RIDES.items() if key != "tracks"}
-    config = Study.from_mapping(single)
+    config = Study.submit(single)
     assert not set(RIDE_SET_FIELDS) & set(config.as_dict()) and config.ride_set() is None
     sid = store.create_study(config.store_fields(), config.as_dict())
     assert run_study(store, sid).status == "done"
@@ -148,7 +148,7 @@ def test_a_single_track_study_stores_no_ride_set_fields(db_url):
 def test_export_writes_the_per_ride_results(capsys, tmp_path):
     db = f"sqlite:///{tmp_path / 'x.db'}"
     store = Store(db)
-    config = Study.from_mapping({**RIDES, "tracks": ["s-curve", "corner", "slalom"], "aggregate": "mean"})
+    config = Study.submit({**RIDES, "tracks": ["s-curve", "corner", "slalom"], "aggregate": "mean"})
     sid = store.create_study(config.store_fields(), config.as_dict())
     assert run_study(store, sid).status == "done"
     stored = store.trials(sid)
@@ -193,8 +193,8 @@ def test_a_database_at_0003_upgrades_and_keeps_its_trials(db_url):
 
 def test_the_model_refuses_what_no_ride_set_can_run():
     with pytest.raises(StudyConfigError, match="^scales: the problem searches the outer scale k"):
-        Study.from_mapping({"mca": "ZyRo", "preset": "AT1", "budget": 4, "tracks": ["s-curve"],
+        Study.submit({"mca": "ZyRo", "preset": "AT1", "budget": 4, "tracks": ["s-curve"],
                             "scales": [0.4]})
-    several = Study.from_mapping({**RIDES, "scale": None, "scales": [0.4, 0.6]})
+    several = Study.submit({**RIDES, "scale": None, "scales": [0.4, 0.6]})
     assert several.ride_set().names == ("s-curve@0.4", "corner@0.4", "s-curve@0.6", "corner@0.6")
     assert several.store_fields()["scale"] is None  # no fixed-k column of the MF table

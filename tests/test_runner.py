@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from studies.config import StudyConfig, StudyConfigError
+from studies.config import Study, StudyConfigError
 from studies.runner import run_study
 from studies.store import Store
 from tuner.backends import make_backend
@@ -34,7 +34,7 @@ def trial_key(store: Store, sid: str) -> list[tuple]:
 
 def reference(db_url: str, **override) -> tuple[Store, str]:
     store = Store(db_url)
-    cfg = StudyConfig.from_mapping({**CONFIG, **override})
+    cfg = Study.submit({**CONFIG, **override})
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     assert run_study(store, sid).status == "done"
     return store, sid
@@ -139,7 +139,7 @@ def test_a_csv_track_is_stored_with_the_study_and_resume_needs_no_file(db_url, t
     write_track_csv(get_track("lane-change"), path)
     ref_store, ref_sid = reference(db_url, track=str(path), budget=16)
     store = Store(db_url)
-    cfg = StudyConfig.from_mapping({**CONFIG, "track": str(path), "budget": 16})
+    cfg = Study.submit({**CONFIG, "track": str(path), "budget": 16})
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     assert store.get_study(sid)["config"]["track_csv"] == path.read_text()
 
@@ -164,15 +164,15 @@ def test_a_plant_profile_file_is_stored_with_the_study(tmp_path):
     text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
     path = tmp_path / "lab.yaml"
     path.write_text(text)
-    cfg = StudyConfig.from_mapping({**CONFIG, "plant": str(path)})
+    cfg = Study.submit({**CONFIG, "plant": str(path)})
     assert cfg.plant_yaml == path.read_text()
     path.unlink()
-    stored = StudyConfig.from_mapping(cfg.as_dict())  # a resume: the file is gone
+    stored = Study.submit(cfg.as_dict())  # a resume: the file is gone
     assert stored.problem().plant == cfg.problem().plant is not None
     with pytest.raises(StudyConfigError, match="plant: .*not valid YAML"):
-        StudyConfig.from_mapping({**CONFIG, "plant": "lab.yaml", "plant_yaml": "a: [\n"})
+        Study.submit({**CONFIG, "plant": "lab.yaml", "plant_yaml": "a: [\n"})
     with pytest.raises(StudyConfigError, match="plant_yaml"):
-        StudyConfig.from_mapping({**CONFIG, "plant_yaml": text})
+        Study.submit({**CONFIG, "plant_yaml": text})
 
 
 def test_ctrl_c_marks_the_study_cancelled_and_resume_is_exact(db_url):
@@ -224,7 +224,7 @@ def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
     ref_store, ref_sid = reference(db_url, budget=4000)
     expected = trial_key(ref_store, ref_sid)
     store = Store(db_url)
-    cfg = StudyConfig.from_mapping({**CONFIG, "budget": 4000})
+    cfg = Study.submit({**CONFIG, "budget": 4000})
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     proc = cli("worker", "--once", "--backend", "sequential", "--name", "w1", db=db_url)
     wait_for_trials(store, 4, exclude={ref_sid})
@@ -246,7 +246,7 @@ def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
     ("preset", "AT9", "preset"), ("scale", 2.0, "scale"), ("weights", {"P": "x"}, "weights.P"),
     ("space", {"q1": {"low": 5, "high": 1}}, "space.q1"), ("track", "moon", "track"),
     ("sampler_options", {"local_search_prob": 0.1}, "sampler_options.local_search_prob: not a setting"),
-    ("sampler_options", {"archive_size": 0}, "sampler_options: archive_size"),
+    ("sampler_options", {"archive_size": 0}, "sampler_options.archive_size: must be an integer >= 1, got 0"),
     ("sampler_options", {"archive_size": 10**6}, "sampler_options.archive_size: at most 1000"),
     ("sampler_options", {"fs_fin": float("inf")}, "sampler_options.fs_fin: Input should be a finite number"),
     ("sampler_options", {"fs_fin": {"a": 1}}, "sampler_options.fs_fin: Input should be a valid boolean; "
@@ -262,7 +262,7 @@ def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
 def test_invalid_configs_rejected_naming_the_field_and_nothing_written(db_url, field, value, needle):
     store = Store(db_url)
     with pytest.raises(StudyConfigError, match=needle):
-        StudyConfig.from_mapping({**CONFIG, field: value})
+        Study.submit({**CONFIG, field: value})
     assert store.list_studies() == []
 
 
@@ -271,7 +271,7 @@ def test_held_params_leave_the_space_and_reach_every_evaluation(db_url):
     evaluate() gives with it, not with the preset's), and the assumptions say so."""
     from tuner.cost import evaluate
 
-    config = StudyConfig.from_mapping({**CONFIG, "budget": 8, "params": {"gamma": 35, "q1": 150}})
+    config = Study.submit({**CONFIG, "budget": 8, "params": {"gamma": 35, "q1": 150}})
     problem = config.problem()
     assert "gamma" not in problem.space.names and "q1" not in problem.space.names
     assert dict(problem.fixed) == {"gamma": 35.0, "q1": 150.0}
@@ -283,7 +283,7 @@ def test_held_params_leave_the_space_and_reach_every_evaluation(db_url):
     assert all("gamma" not in t["params"] for t in trials)
     t = trials[3]
     assert evaluate(problem, t["params"]).cost == pytest.approx(t["cost"], rel=1e-12)
-    unheld = StudyConfig.from_mapping({**CONFIG, "budget": 8}).problem()
+    unheld = Study.submit({**CONFIG, "budget": 8}).problem()
     assert evaluate(unheld, {**t["params"], "gamma": 20.0, "q1": 150.0}).cost != pytest.approx(t["cost"])
     assert store.get_study(sid)["config"]["params"] == {"gamma": 35.0, "q1": 150.0}
 
@@ -302,7 +302,7 @@ def test_sampler_options_reach_the_sampler_and_survive_a_resume(db_url):
     """MVMO-SH with its local search on (SPEC §6: optional): the options are stored with the study,
     the stored assumptions name them, and a study stopped half-way resumes to the same trials."""
     options = {"local_search_prob": 0.5, "local_search_evals": 16}
-    config = StudyConfig.from_mapping({**CONFIG, "sampler": "mvmo-sh", "budget": 40, "batch_size": 4,
+    config = Study.submit({**CONFIG, "sampler": "mvmo-sh", "budget": 40, "batch_size": 4,
                                        "sampler_options": options})
     store = Store(db_url)
     whole = store.create_study(config.store_fields(), config.as_dict())
@@ -323,7 +323,7 @@ def test_sampler_options_reach_the_sampler_and_survive_a_resume(db_url):
                                                                      "local_search_evals": 16}
     ride = store.get_artifact(whole, "best_ride")
     assert any("local_search_prob=0.5" in line for line in ride["report"]["assumptions"])
-    default = StudyConfig.from_mapping({**CONFIG, "sampler": "mvmo-sh", "budget": 40, "batch_size": 4})
+    default = Study.submit({**CONFIG, "sampler": "mvmo-sh", "budget": 40, "batch_size": 4})
     plain = store.create_study(default.store_fields(), default.as_dict())
     run_study(store, plain)
     assert [t["params"] for t in store.trials(plain)] != [t["params"] for t in a]
@@ -333,7 +333,7 @@ def test_study_queued_without_batch_size_takes_the_workers_and_resumes_with_it(d
     """A study without batch_size (as the API and the dashboard queue one) runs in batches of the
     worker's --workers, records that size, and a resume elsewhere with another backend replays it."""
     store = Store(db_url)
-    cfg = StudyConfig.from_mapping({**CONFIG, "budget": 8, "batch_size": None})
+    cfg = Study.submit({**CONFIG, "budget": 8, "batch_size": None})
     assert cfg.batch_size is None
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     proc = cli("worker", "--once", "--backend", "process", "--workers", "2", "--name", "w1", db=db_url)
@@ -397,7 +397,7 @@ def test_kill_9_of_a_ride_set_study_then_resume_is_exact(db_url):
     """``tune --tracks`` killed after a stored batch, then ``studies resume``: the same trials, with the
     same per-ride results, as the uninterrupted ride-set study."""
     ref_store = Store(db_url)
-    cfg = StudyConfig.from_mapping(RIDE_SET)
+    cfg = Study.submit(RIDE_SET)
     ref_sid = ref_store.create_study(cfg.store_fields(), cfg.as_dict())
     assert run_study(ref_store, ref_sid).status == "done"
     expected = ride_trial_key(ref_store, ref_sid)
@@ -429,7 +429,7 @@ def test_an_interrupt_while_the_best_ride_is_stored_cancels_the_study_and_a_resu
     import studies.runner as runner
 
     store = Store(db_url)
-    cfg = StudyConfig.from_mapping({**CONFIG, "budget": 8})
+    cfg = Study.submit({**CONFIG, "budget": 8})
     sid = store.create_study(cfg.store_fields(), cfg.as_dict())
     real = runner.best_ride_artifact
 

@@ -173,8 +173,9 @@ def test_cmaes_without_package_is_a_clear_error():
 ])
 def test_de_rejects_bad_controls_naming_them(option, needle):
     space = SearchSpace((Param("a", 0.0, 1.0), Param("b", 0.0, 1.0)))
-    with pytest.raises(SamplerError, match=f"de: {needle}"):
+    with pytest.raises(SamplerError, match=f"^{needle}: ") as err:
         make_sampler("de", space, 50, 0, **option)
+    assert err.value.field == needle  # the setting, as data
 
 
 def test_changed_settings_are_named_in_the_assumptions():
@@ -197,12 +198,12 @@ def test_one_default_sampler_for_cli_api_dashboard_and_tune():
     from service.api.settings import ApiSettings
     from service.dashboard.routes import meta
     from service.dashboard.settings import DashboardSettings
-    from studies.config import StudyConfig
+    from studies.config import Study
     from tuner.samplers import DEFAULT_SAMPLER
     from tuner.tuning import tune
 
     assert DEFAULT_SAMPLER == "mvmo" and "mvmo-classic" in SAMPLER_NAMES
-    assert StudyConfig(mca="CLRN", budget=10).sampler == DEFAULT_SAMPLER
+    assert Study(mca="CLRN", budget=10).sampler == DEFAULT_SAMPLER
     assert build_models(ApiSettings()).StudyRequest.model_fields["sampler"].default == DEFAULT_SAMPLER
     assert inspect.signature(tune).parameters["sampler"].default == DEFAULT_SAMPLER
     assert meta(DashboardSettings())["default_sampler"] == DEFAULT_SAMPLER

@@ -8,6 +8,7 @@ import pytest
 
 from criteria.report import TABLE_COLUMNS
 from criteria.thesis_reproduction import THESIS_SCALES, compare_cell, reproduce_thesis, thesis_bits
+from mcas.errors import McatuneError
 from mcas.registry import mca_names
 from service.cli import main
 
@@ -61,7 +62,7 @@ def test_a_preset_reading_is_an_assumption_and_the_printed_values_stay_runnable(
 
 
 def test_unknown_scale_is_named():
-    with pytest.raises(ValueError, match="scale"):
+    with pytest.raises(McatuneError, match="scale"):
         compare_cell("CLRN", "0.45")
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mcas.errors import McatuneError
 from mcas.motion import G
 from mcas.tracks import (
     CSVTrackLimits,
@@ -133,7 +134,7 @@ def test_bad_csv_names_row_and_column(tmp_path, case):
     with pytest.raises(TrackCSVError) as err:
         read_track_csv(csv_file(tmp_path, text))
     e = err.value
-    assert isinstance(e, ValueError)
+    assert isinstance(e, McatuneError)
     assert e.row == row
     assert e.column == column
     msg = str(e)
@@ -180,9 +181,9 @@ def test_other_ts_without_resample_is_an_error(tmp_path):
 
 def test_resample_needs_ts_and_ts_must_be_positive(tmp_path):
     path = csv_file(tmp_path, "t[s],f_y[m/s^2]\n" + rows())
-    with pytest.raises(ValueError, match="Ts"):
+    with pytest.raises(McatuneError, match="Ts"):
         read_track_csv(path, resample=True)
-    with pytest.raises(ValueError, match="Ts"):
+    with pytest.raises(McatuneError, match="Ts"):
         read_track_csv(path, Ts=-0.01)
 
 

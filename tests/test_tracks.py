@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mcas.errors import McatuneError
 from mcas.tracks import (
     TRACKS,
     CornerParams,
@@ -144,7 +145,7 @@ def test_smooth_peak_override_keeps_thesis_peak():
 @pytest.mark.parametrize("field, value", [("v", 0.0), ("s_curve", -1.0), ("Ts", np.nan), ("peak", -2.0),
                                           ("straight_in", -1.0)])
 def test_smooth_bad_params_name_field(field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         SmoothSCurveParams(**{field: value})
 
 
@@ -298,7 +299,7 @@ def test_get_track_other_ts_and_overrides():
 
 
 def test_get_track_unknown_name_lists_known():
-    with pytest.raises(ValueError) as err:
+    with pytest.raises(McatuneError) as err:
         get_track("loop-the-loop")
     for name in track_names():
         assert name in str(err.value)

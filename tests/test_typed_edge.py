@@ -56,7 +56,7 @@ def test_the_same_bad_study_gets_the_same_field_and_message_from_cli_and_api(cli
     api = r.json()["message"].removeprefix("body.")  # FastAPI's own location prefix of a body field
     assert cli == api
     with pytest.raises(StudyConfigError) as exc:  # and the model itself says the same, as data
-        Study.from_mapping({**BASE, **over})
+        Study.submit({**BASE, **over})
     assert f"{exc.value.field}: {exc.value.message}" == cli
 
 
@@ -105,7 +105,7 @@ def test_a_blank_or_predictable_token_is_refused_at_start(token):
 
 def test_the_store_is_a_dependency_tests_can_override(client, tmp_path):
     other = Store(f"sqlite:///{tmp_path / 'other.db'}")
-    sid = other.create_study(Study.from_mapping(BASE).store_fields(), Study.from_mapping(BASE).as_dict())
+    sid = other.create_study(Study.submit(BASE).store_fields(), Study.submit(BASE).as_dict())
     assert client.get("/api/studies").json()["total"] == 0
     client.app.dependency_overrides[get_store] = lambda: other
     try:
@@ -128,7 +128,7 @@ def test_trials_and_best_ride_come_through_their_response_models(client):
     trials = client.get(f"/api/studies/{sid}/trials").json()["trials"]
     assert all(set(t) == set(StoredTrial.model_fields) for t in trials)
     ride = client.get(f"/api/studies/{sid}/best/timeseries").json()
-    study = Study.from_mapping(client.get(f"/api/studies/{sid}").json()["config"])
+    study = Study.submit(client.get(f"/api/studies/{sid}").json()["config"])
     again = replay(study, ride["params"])  # the one replay: the stored ride is the one it gives
     assert again.report.MF == ride["report"]["MF"] and again.series()["S_y"] == ride["series"]["S_y"]
 
@@ -139,7 +139,7 @@ def test_resume_of_a_study_a_live_worker_runs_is_refused_like_the_api(capsys, tm
 
     url = f"sqlite:///{tmp_path / 's.db'}"
     store = Store(url)
-    study = Study.from_mapping(BASE)
+    study = Study.submit(BASE)
     for owner in ("elsewhere:1", f"{socket.gethostname()}:{os.getpid()}"):  # another host; a live process
         sid = store.create_study(study.store_fields(), study.as_dict())
         assert store.lease_job(owner, 120, study_id=sid) == sid
@@ -157,7 +157,7 @@ def test_resume_of_a_study_a_live_worker_runs_is_refused_like_the_api(capsys, tm
 def test_choices_are_listed_as_words_not_as_a_python_list(bad, listed):
     """An error lists the valid names as ``a, b, c`` (it printed ``['a', 'b']``)."""
     with pytest.raises(StudyConfigError) as err:
-        Study.from_mapping({"mca": "zyro", "preset": "AT2", "budget": 4, **bad})
+        Study.submit({"mca": "zyro", "preset": "AT2", "budget": 4, **bad})
     assert listed in str(err.value) and "['" not in str(err.value) and "('" not in str(err.value)
 
 

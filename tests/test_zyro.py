@@ -8,6 +8,7 @@ import pytest
 
 from mcas.algorithms.zyro import ZyRoParams, model, run
 from mcas.blocks.lq_tracking import discretise_zoh, solve_lq_tracking, solve_lq_tracking_kkt
+from mcas.errors import McatuneError
 from mcas.motion import G, scale
 from mcas.tracks.s_curve import s_curve
 
@@ -80,7 +81,7 @@ def test_zyro_output_consistent_with_states():
 @pytest.mark.parametrize("field", ["q1", "r2", "gamma"])
 def test_zyro_rejects_bad_parameters(field):
     from mcas.algorithms.base import make_params
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         make_params(ZyRoParams, {field: float("nan")})
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(McatuneError, match=field):
         make_params(ZyRoParams, {field: -1.0})

@@ -27,6 +27,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+from mcas.errors import McatuneError
 from tuner.allocator import keep_freed_memory
 from tuner.cost import Evaluation, TuningProblem, evaluate, failed_evaluation, interrupt_behind
 
@@ -39,7 +40,7 @@ DEFAULT_BLAS_THREADS = 1
 BACKEND_NAMES = ("sequential", "process", "ray")
 
 
-class BackendError(ValueError):
+class BackendError(McatuneError):
     """Bad backend configuration; the message names the field."""
 
 
@@ -99,7 +100,7 @@ def _failed_chunk(chunk: Sequence[Mapping[str, Any]], exc: BaseException) -> lis
 
 def _check_workers(workers: Any) -> int:
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise BackendError(f"workers: must be a positive integer, got {workers!r}")
+        raise BackendError(f"must be a positive integer, got {workers!r}", field="workers")
     return workers
 
 
@@ -280,7 +281,7 @@ class ProcessPoolBackend(ChunkedBackend):
             try:
                 ctx = multiprocessing.get_context(self.start_method)
             except ValueError as exc:
-                raise BackendError(f"start_method: {exc}") from None
+                raise BackendError(f"{exc}", field="start_method") from None
             pool = []
             with _spawn_ignoring_interrupts():  # see there: a Ctrl-C during the workers' start-up
                 for _ in range(self.workers):
@@ -448,4 +449,4 @@ def make_backend(name: str = "sequential", workers: int = 1, address: str | None
         return ProcessPoolBackend(workers)
     if name == "ray":
         return RayBackend(workers, address=address)
-    raise BackendError(f"backend: unknown backend {name!r}; valid: {', '.join(BACKEND_NAMES)}")
+    raise BackendError(f"unknown backend {name!r}; valid: {', '.join(BACKEND_NAMES)}", field="backend")

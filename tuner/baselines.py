@@ -94,15 +94,15 @@ class DESampler(Sampler):
     ) -> None:
         super().__init__(space, budget, seed)
         if isinstance(popsize, bool) or not isinstance(popsize, int) or popsize < 1:
-            raise SamplerError(f"de: popsize must be a positive integer, got {popsize!r}")
+            raise SamplerError(f"must be a positive integer, got {popsize!r}", field="popsize")
         pair = mutation if isinstance(mutation, (tuple, list)) else (mutation, mutation)
         if len(pair) != 2 or not all(is_real(v) and 0 <= v < 2 for v in pair) or pair[0] > pair[1]:
-            raise SamplerError(f"de: mutation must be a number in [0, 2) or a pair lo <= hi in [0, 2), "
-                               f"got {mutation!r}")
+            raise SamplerError(f"must be a number in [0, 2) or a pair lo <= hi in [0, 2), "
+                               f"got {mutation!r}", field="mutation")
         if not is_real(recombination) or not 0 <= recombination <= 1:
-            raise SamplerError(f"de: recombination must be in [0, 1], got {recombination!r}")
+            raise SamplerError(f"must be in [0, 1], got {recombination!r}", field="recombination")
         if strategy not in DE_STRATEGIES:
-            raise SamplerError(f"de: strategy must be one of {names(DE_STRATEGIES)}, got {strategy!r}")
+            raise SamplerError(f"must be one of {names(DE_STRATEGIES)}, got {strategy!r}", field="strategy")
         self.options = {"popsize": popsize, "mutation": list(mutation) if isinstance(mutation, (tuple, list))
                         else mutation, "recombination": recombination, "strategy": strategy, "init": init}
         self.infeasible_penalty = float(infeasible_penalty)
@@ -126,7 +126,7 @@ class DESampler(Sampler):
     def enqueue(self, params: Mapping[str, Any]) -> None:
         """A start point becomes DE's ``x0`` (replaces one initial member); only before the first ask."""
         if self._issued:
-            raise SamplerError("de: enqueue (x0) is only possible before the first ask")
+            raise SamplerError("enqueue (x0) is only possible before the first ask", field="de")
         self.x0 = self.space.to_unit(params).tolist()
 
     @property
@@ -217,7 +217,7 @@ class OptunaSampler(Sampler):
         import optuna
 
         if kind not in self.KINDS:
-            raise SamplerError(f"optuna: kind must be one of {self.KINDS}, got {kind!r}")
+            raise SamplerError(f"must be one of {names(self.KINDS)}, got {kind!r}", field="kind")
         if kind == "cmaes" and importlib.util.find_spec("cmaes") is None:
             raise ModuleNotFoundError("optuna: kind='cmaes' needs the 'cmaes' package (pip install cmaes)")
         self.kind = kind
@@ -303,4 +303,4 @@ class OptunaSampler(Sampler):
                         self._study.tell(trial_number, float(value))
                 self._log.append(entry)
             else:
-                raise SamplerError(f"optuna: unknown log entry {entry[0]!r} in state")
+                raise SamplerError(f"unknown log entry {entry[0]!r} in state", field="optuna")

@@ -24,6 +24,7 @@ from typing import Any
 import criteria
 from criteria.profile import SCALE_CRITERIA, CriteriaProfile
 from mcas.algorithms.base import MCASpec, make_params
+from mcas.errors import McatuneError
 from mcas.errors import names as _names
 from mcas.pipeline import simulate_ride
 from mcas.plant.profile import PlantProfile, load_plant_profile
@@ -76,7 +77,7 @@ COST_ASSUMPTIONS = (
 )
 
 
-class TuningProblemError(ValueError):
+class TuningProblemError(McatuneError):
     """An invalid tuning problem; the message names the field."""
 
 
@@ -108,11 +109,12 @@ class CostWeights:
     def from_mapping(cls, data: Mapping[str, Any], where: str = "weights") -> CostWeights:
         """Weights from {P, fsh, omega, omega_dot, sc, tr, Wo}; missing keys keep the defaults."""
         if not isinstance(data, Mapping):
-            raise TuningProblemError(f"{where}: expected a mapping of {_names(PENALTY_KEYS)}, got {data!r}")
+            raise TuningProblemError(f"expected a mapping of {_names(PENALTY_KEYS)}, got {data!r}",
+                                     field=f"{where}")
         valid = [*PENALTY_KEYS, "MF", "MF_target", "kS", "violation"]
         unknown = sorted(set(data) - set(valid))
         if unknown:
-            raise TuningProblemError(f"{where}.{unknown[0]}: unknown weight; valid: {_names(valid)}")
+            raise TuningProblemError(f"unknown weight; valid: {_names(valid)}", field=f"{where}.{unknown[0]}")
         return cls(**{k: _weight(v, f"{where}.{k}") for k, v in data.items()})
 
     def as_dict(self) -> dict[str, float]:
@@ -122,7 +124,7 @@ class CostWeights:
 def _weight(v: Any, where: str) -> float:
     """A weight w_k: a finite number >= 0; the error names ``where``."""
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-        raise TuningProblemError(f"{where}: must be a finite number >= 0, got {v!r}")
+        raise TuningProblemError(f"must be a finite number >= 0, got {v!r}", field=f"{where}")
     return float(v)
 
 
@@ -177,57 +179,58 @@ class TuningProblem:
     def __post_init__(self) -> None:
         try:
             spec = get_mca(self.mca)
-        except ValueError as exc:
-            raise TuningProblemError(f"mca: {exc}") from None
+        except McatuneError as exc:
+            raise TuningProblemError(f"{exc}", field="mca") from None
         object.__setattr__(self, "mca", spec.name)
         if not isinstance(self.space, SearchSpace):
-            raise TuningProblemError(f"space: expected a SearchSpace, got {type(self.space).__name__}")
+            raise TuningProblemError(f"expected a SearchSpace, got {type(self.space).__name__}",
+                                     field="space")
         if not isinstance(self.track, str) or not self.track:
-            raise TuningProblemError(f"track: expected a track name or CSV path, got {self.track!r}")
+            raise TuningProblemError(f"expected a track name or CSV path, got {self.track!r}", field="track")
         if self.track_csv is None:
             try:
                 object.__setattr__(self, "track_csv", csv_snapshot(self.track))
             except OSError as exc:
-                raise TuningProblemError(f"track: {exc}") from None
+                raise TuningProblemError(f"{exc}", field="track") from None
         elif not isinstance(self.track_csv, str):
-            raise TuningProblemError(f"track_csv: expected CSV text, got {type(self.track_csv).__name__}")
+            raise TuningProblemError(f"expected CSV text, got {type(self.track_csv).__name__}",
+                                     field="track_csv")
         if self.plant is not None and not isinstance(self.plant, PlantProfile):
             raise TuningProblemError(
                 f"plant: expected a PlantProfile or None, got {type(self.plant).__name__}")
         if not isinstance(self.criteria, str):
-            raise TuningProblemError(f"criteria: expected a criteria profile name, got {self.criteria!r}")
+            raise TuningProblemError(f"expected a criteria profile name, got {self.criteria!r}",
+                                     field="criteria")
         if not isinstance(self.weights, CostWeights):
             object.__setattr__(self, "weights", CostWeights.from_mapping(self.weights))
         fixed = self.fixed.items() if isinstance(self.fixed, Mapping) else self.fixed
         object.__setattr__(self, "fixed", tuple(sorted((str(k), v) for k, v in fixed)))
-        names = {f["name"] for f in spec.schema()}
         for name in self.space.names:
             if name in PLANT_GEOMETRY_PARAMS:
-                raise TuningProblemError(f"space.{name}: plant geometry (a fact of the robot, from the plant "
-                                         "profile), never a search variable")
-            if name != SCALE_PARAM and name not in names:
-                raise TuningProblemError(f"space.{name}: not a parameter of {spec.name} "
-                                         f"(known: {_names(sorted(names))} or {SCALE_PARAM})")
+                raise TuningProblemError("plant geometry (a fact of the robot, from the plant "
+                                         "profile), never a search variable", field=f"space.{name}")
+            spec.check_parameter_name(name, f"space.{name}", also=(SCALE_PARAM,))
         for name, _ in self.fixed:
-            if name not in names:
-                raise TuningProblemError(f"fixed.{name}: not a parameter of {spec.name}")
+            spec.check_parameter_name(name, f"fixed.{name}")
             if name in self.space.names:
-                raise TuningProblemError(f"fixed.{name}: is also in the search space")
+                raise TuningProblemError("is also in the search space", field=f"fixed.{name}")
         searched_k = SCALE_PARAM in self.space.names
         if searched_k and self.scale is not None:
-            raise TuningProblemError("scale: must be None when 'k' is in the search space (AT1-style)")
+            raise TuningProblemError("must be None when 'k' is in the search space (AT1-style)",
+                                     field="scale")
         if not searched_k:
             s = self.scale
             if isinstance(s, bool) or not isinstance(s, (int, float)) or not (math.isfinite(s) and s > 0):
-                raise TuningProblemError(f"scale: fixed outer scale k must be a positive number, got {s!r}")
+                raise TuningProblemError(f"fixed outer scale k must be a positive number, got {s!r}",
+                                         field="scale")
             object.__setattr__(self, "scale", float(s))
         if self.scale_criterion is None:
             chosen = (criteria.get_profile(self.criteria).scale_criterion if searched_k
                       else FIXED_K_SCALE_CRITERION)
             object.__setattr__(self, "scale_criterion", chosen)
         if self.scale_criterion not in SCALE_CRITERIA:
-            raise TuningProblemError(f"scale_criterion: must be one of {_names(SCALE_CRITERIA)}, "
-                                     f"got {self.scale_criterion!r}")
+            raise TuningProblemError(f"must be one of {_names(SCALE_CRITERIA)}, "
+                                     f"got {self.scale_criterion!r}", field="scale_criterion")
         object.__setattr__(self, "assumptions", tuple(self.assumptions))
 
     @property

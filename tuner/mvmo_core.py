@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from mcas.errors import names
+from mcas.errors import McatuneError, names
 from tuner.sampler import is_real, rank_key
 
 
-class MVMOSettingsError(ValueError):
+class MVMOSettingsError(McatuneError):
     """Invalid MVMO setting; the message names the field."""
 
 
@@ -77,37 +77,39 @@ class MVMOSettings:
 
     def __post_init__(self) -> None:
         if not _is_int(self.archive_size) or self.archive_size < 1:
-            raise MVMOSettingsError(f"archive_size must be an integer >= 1, got {self.archive_size!r}")
+            raise MVMOSettingsError(f"must be an integer >= 1, got {self.archive_size!r}",
+                                    field="archive_size")
         for name in ("fs_ini", "fs_fin", "d_ini"):
             v = getattr(self, name)
             if not is_real(v) or not v > 0:
-                raise MVMOSettingsError(f"{name} must be a positive finite number, got {v!r}")
+                raise MVMOSettingsError(f"must be a positive finite number, got {v!r}", field=name)
         if not is_real(self.delta_d0) or not 0 < self.delta_d0 < 1:
-            raise MVMOSettingsError(f"delta_d0 must be in (0, 1), got {self.delta_d0!r}")
+            raise MVMOSettingsError(f"must be in (0, 1), got {self.delta_d0!r}", field="delta_d0")
         if not _is_int(self.m_fin) or self.m_fin < 1:
-            raise MVMOSettingsError(f"m_fin must be an integer >= 1, got {self.m_fin!r}")
+            raise MVMOSettingsError(f"must be an integer >= 1, got {self.m_fin!r}", field="m_fin")
         if self.m_ini is not None and (not _is_int(self.m_ini) or self.m_ini < self.m_fin):
             raise MVMOSettingsError(
-                f"m_ini must be None or an integer >= m_fin ({self.m_fin}), got {self.m_ini!r}"
-            )
+                f"must be None or an integer >= m_fin ({self.m_fin}), got {self.m_ini!r}", field="m_ini")
         if not is_real(self.fs_power) or not self.fs_power > 0:
-            raise MVMOSettingsError(f"fs_power must be a positive finite number, got {self.fs_power!r}")
+            raise MVMOSettingsError(f"must be a positive finite number, got {self.fs_power!r}",
+                                    field="fs_power")
         for name in ("m_ini_share", "m_fin_share"):
             v = getattr(self, name)
             if v is not None and (not is_real(v) or not 0 < v <= 1):
-                raise MVMOSettingsError(f"{name} must be None or in (0, 1], got {v!r}")
+                raise MVMOSettingsError(f"must be None or in (0, 1], got {v!r}", field=name)
         for name in ("d_ini_spread", "fs_random_prob", "snap_prob", "crossover_prob"):
             v = getattr(self, name)
             if not is_real(v) or not 0 <= v <= (0.99 if name == "d_ini_spread" else 1):
-                raise MVMOSettingsError(f"{name} must be in [0, 1], got {v!r}")
+                raise MVMOSettingsError(f"must be in [0, 1], got {v!r}", field=name)
         if not is_real(self.snap_band) or not 0 <= self.snap_band < 0.5:
-            raise MVMOSettingsError(f"snap_band must be in [0, 0.5), got {self.snap_band!r}")
+            raise MVMOSettingsError(f"must be in [0, 0.5), got {self.snap_band!r}", field="snap_band")
         if not _is_int(self.early_particles) or self.early_particles < 1:
-            raise MVMOSettingsError(f"early_particles must be an integer >= 1, got {self.early_particles!r}")
+            raise MVMOSettingsError(f"must be an integer >= 1, got {self.early_particles!r}",
+                                    field="early_particles")
         for name in ("restart_patience", "restart_tol", "broad_share", "early_share"):
             v = getattr(self, name)
             if not is_real(v) or not 0 <= v < 1:
-                raise MVMOSettingsError(f"{name} must be in [0, 1), got {v!r}")
+                raise MVMOSettingsError(f"must be in [0, 1), got {v!r}", field=name)
 
     def m_range(self, dim: int) -> tuple[int, int]:
         """(m_ini, m_fin) clipped to the problem dimension D (shares: round(share·D), at least 1)."""

@@ -60,25 +60,25 @@ class SwarmSettings:
                                ("local_search_max", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < smallest:
-                raise MVMOSettingsError(f"{name} must be an integer >= {smallest}, got {v!r}")
+                raise MVMOSettingsError(f"must be an integer >= {smallest}, got {v!r}", field=name)
         if isinstance(self.min_good, bool) or not isinstance(self.min_good, (int, np.integer)) \
                 or self.min_good < 3:
             raise MVMOSettingsError(
-                f"min_good must be an integer >= 3 (best, intermediate, worst), got {self.min_good!r}"
-            )
+                f"must be an integer >= 3 (best, intermediate, worst), got {self.min_good!r}",
+                field="min_good")
         for name in ("good_ini", "good_fin"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not 0 < v <= 1:
-                raise MVMOSettingsError(f"{name} must be in (0, 1], got {v!r}")
+                raise MVMOSettingsError(f"must be in (0, 1], got {v!r}", field=name)
         p = self.local_search_prob
         if not isinstance(p, (int, float)) or isinstance(p, bool) or not 0 <= p <= 1:
-            raise MVMOSettingsError(f"local_search_prob must be in [0, 1], got {p!r}")
+            raise MVMOSettingsError(f"must be in [0, 1], got {p!r}", field="local_search_prob")
         n = self.local_search_evals
         if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2):
-            raise MVMOSettingsError(f"local_search_evals must be None or an integer >= 2, got {n!r}")
+            raise MVMOSettingsError(f"must be None or an integer >= 2, got {n!r}", field="local_search_evals")
         h = self.local_search_step
         if not isinstance(h, (int, float)) or isinstance(h, bool) or not 0 < h < 0.5:
-            raise MVMOSettingsError(f"local_search_step must be in (0, 0.5), got {h!r}")
+            raise MVMOSettingsError(f"must be in (0, 0.5), got {h!r}", field="local_search_step")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -126,7 +126,7 @@ def reject_single_particle_settings(settings: MVMOSettings) -> None:
     default = MVMOSettings()
     for name in SINGLE_PARTICLE_SETTINGS:
         if getattr(settings, name) != getattr(default, name):
-            raise MVMOSettingsError(f"{name} is a setting of sampler 'mvmo' only, not of 'mvmo-sh'")
+            raise MVMOSettingsError("is a setting of sampler 'mvmo' only, not of 'mvmo-sh'", field=name)
 
 
 class MVMOSHSampler(Sampler):

@@ -19,7 +19,7 @@ import yaml
 import criteria
 from mcas.algorithms.base import MCASpec
 from mcas.data_files import read_yaml
-from mcas.errors import names
+from mcas.errors import McatuneError, names
 from mcas.plant.profile import PlantProfile
 from mcas.registry import get_mca
 from tuner.cost import PLANT_GEOMETRY_PARAMS, SCALE_PARAM, CostWeights, TuningProblem, TuningProblemError
@@ -45,7 +45,7 @@ PRESET_KEYS = ("description", "source", "criteria", "weights", "scale", "space",
 PARAM_KEYS = ("low", "high", "log", "thesis")
 
 
-class TuningPresetError(ValueError):
+class TuningPresetError(McatuneError):
     """A bad tuning preset (file or lookup); the message names the preset and the field."""
 
 
@@ -78,8 +78,8 @@ class TuningPreset:
         """The :class:`TuningProblem` of this preset; ``scale`` replaces a fixed k (error if k is tuned)."""
         if scale is not None and self.tunes_scale:
             k = self.space.params[self.space.names.index(SCALE_PARAM)]
-            raise TuningPresetError(f"scale: preset {self.mca}/{self.name} tunes k in [{k.low}, {k.high}]; "
-                                    "a fixed --scale needs a preset with a fixed k")
+            raise TuningPresetError(f"preset {self.mca}/{self.name} tunes k in [{k.low}, {k.high}]; "
+                                    "a fixed --scale needs a preset with a fixed k", field="scale")
         return TuningProblem(mca=self.mca, space=self.space, track=track, plant=plant, criteria=self.criteria,
                              weights=self.weights, fixed=self.fixed,
                              scale=None if self.tunes_scale else (self.scale if scale is None else scale),
@@ -180,17 +180,17 @@ def _preset_file(mca: str) -> dict[str, Any]:
 
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise TuningPresetError(f"{where}: expected a finite number, got {value!r}")
+        raise TuningPresetError(f"expected a finite number, got {value!r}", field=f"{where}")
     return float(value)
 
 
 def _checked_mapping(data: Any, where: str, keys: tuple[str, ...], expected: str) -> Mapping[str, Any]:
     """``data`` as a mapping whose keys are all in ``keys``; errors name the first unknown key."""
     if not isinstance(data, Mapping):
-        raise TuningPresetError(f"{where}: expected {expected}, got {data!r}")
+        raise TuningPresetError(f"expected {expected}, got {data!r}", field=f"{where}")
     unknown = sorted(set(data) - set(keys))
     if unknown:
-        raise TuningPresetError(f"{where}.{unknown[0]}: unknown key; valid: {names(keys)}")
+        raise TuningPresetError(f"unknown key; valid: {names(keys)}", field=f"{where}.{unknown[0]}")
     return data
 
 
@@ -199,8 +199,8 @@ def _criteria_and_weights(where: str, data: Mapping[str, Any]) -> tuple[str, Cos
     profile = data.get("criteria", "default")
     try:
         criteria.get_profile(profile)
-    except (ValueError, KeyError) as exc:
-        raise TuningPresetError(f"{where}.criteria: {exc}") from None
+    except (McatuneError, KeyError) as exc:
+        raise TuningPresetError(f"{exc}", field=f"{where}.criteria") from None
     try:
         weights = CostWeights.from_mapping(data.get("weights", {}) or {}, where=f"{where}.weights")
     except TuningProblemError as exc:
@@ -211,30 +211,30 @@ def _criteria_and_weights(where: str, data: Mapping[str, Any]) -> tuple[str, Cos
 def _search_range(spec: MCASpec, known: Mapping[str, Any], pw: str, pname: str,
                   entry: Any) -> tuple[Param, tuple[str, tuple[float, float]] | None]:
     """One ``space`` entry {low, high[, log][, thesis]}: its search variable and the thesis's range."""
-    if pname not in known:
-        raise TuningPresetError(f"{pw}: not a parameter of {spec.name} (known: {names(sorted(known))})")
+    spec.check_parameter_name(pname, pw)
     if pname in PLANT_GEOMETRY_PARAMS:
-        raise TuningPresetError(f"{pw}: plant geometry, never a search variable")
+        raise TuningPresetError("plant geometry, never a search variable", field=f"{pw}")
     _checked_mapping(entry, pw, PARAM_KEYS, "{low, high[, log]}")
     for key in ("low", "high"):
         if key not in entry:
-            raise TuningPresetError(f"{pw}.{key}: missing")
+            raise TuningPresetError("missing", field=f"{pw}.{key}")
     lo, hi = _number(entry["low"], f"{pw}.low"), _number(entry["high"], f"{pw}.high")
     lim_lo, lim_hi = known[pname]["limits"]
     if lo < lim_lo or hi > lim_hi:
-        raise TuningPresetError(f"{pw}: range [{lo}, {hi}] leaves the admissible range [{lim_lo}, {lim_hi}]")
+        raise TuningPresetError(f"range [{lo}, {hi}] leaves the admissible range [{lim_lo}, {lim_hi}]",
+                                field=f"{pw}")
     log = entry.get("log", False)
     if not isinstance(log, bool):
-        raise TuningPresetError(f"{pw}.log: expected true/false, got {log!r}")
+        raise TuningPresetError(f"expected true/false, got {log!r}", field=f"{pw}.log")
     try:
         param = Param(pname, lo, hi, log=log)
     except SearchSpaceError as exc:
-        raise TuningPresetError(f"{pw}: {exc}") from None
+        raise TuningPresetError(f"{exc}", field=f"{pw}") from None
     if "thesis" not in entry:
         return param, None
     rng = entry["thesis"]
     if not isinstance(rng, list) or len(rng) != 2:
-        raise TuningPresetError(f"{pw}.thesis: expected [low, high], got {rng!r}")
+        raise TuningPresetError(f"expected [low, high], got {rng!r}", field=f"{pw}.thesis")
     return param, (pname, (_number(rng[0], f"{pw}.thesis"), _number(rng[1], f"{pw}.thesis")))
 
 
@@ -244,15 +244,16 @@ def _outer_scale(where: str, data: Mapping[str, Any]) -> tuple[Param | None, flo
     if isinstance(scale_data, Mapping):
         bad = sorted(set(scale_data) - {"low", "high"})
         if bad or "low" not in scale_data or "high" not in scale_data:
-            raise TuningPresetError(f"{where}.scale: expected a number or {{low, high}}, got {scale_data!r}")
+            raise TuningPresetError(f"expected a number or {{low, high}}, got {scale_data!r}",
+                                    field=f"{where}.scale")
         lo, hi = _number(scale_data["low"], f"{where}.scale.low"), _number(scale_data["high"],
                                                                            f"{where}.scale.high")
         if not 0 < lo < hi:
-            raise TuningPresetError(f"{where}.scale: need 0 < low < high, got [{lo}, {hi}]")
+            raise TuningPresetError(f"need 0 < low < high, got [{lo}, {hi}]", field=f"{where}.scale")
         return Param(SCALE_PARAM, lo, hi), None
     scale = _number(scale_data, f"{where}.scale")
     if scale <= 0:
-        raise TuningPresetError(f"{where}.scale: must be > 0, got {scale}")
+        raise TuningPresetError(f"must be > 0, got {scale}", field=f"{where}.scale")
     return None, scale
 
 
@@ -261,13 +262,12 @@ def _fixed_values(spec: MCASpec, known: Mapping[str, Any], where: str, data: Map
     """``fixed``: parameter values held during the search (none of them searched)."""
     fixed_data = data.get("fixed", {}) or {}
     if not isinstance(fixed_data, Mapping):
-        raise TuningPresetError(f"{where}.fixed: expected a mapping of parameter values")
+        raise TuningPresetError("expected a mapping of parameter values", field=f"{where}.fixed")
     fixed = []
     for pname, value in fixed_data.items():
-        if pname not in known:
-            raise TuningPresetError(f"{where}.fixed.{pname}: not a parameter of {spec.name}")
+        spec.check_parameter_name(pname, f"{where}.fixed.{pname}")
         if pname in searched:
-            raise TuningPresetError(f"{where}.fixed.{pname}: also in space")
+            raise TuningPresetError("also in space", field=f"{where}.fixed.{pname}")
         fixed.append((pname, _number(value, f"{where}.fixed.{pname}")))
     return tuple(sorted(fixed))
 
@@ -277,14 +277,14 @@ def _base_and_notes(spec: MCASpec, where: str, data: Mapping[str, Any]) -> tuple
     base = data.get("base_preset", "default")
     try:
         spec.preset(base)
-    except ValueError as exc:
-        raise TuningPresetError(f"{where}.base_preset: {exc}") from None
+    except McatuneError as exc:
+        raise TuningPresetError(f"{exc}", field=f"{where}.base_preset") from None
     assumptions = data.get("assumptions", []) or []
     if not isinstance(assumptions, list) or not all(isinstance(a, str) for a in assumptions):
-        raise TuningPresetError(f"{where}.assumptions: expected a list of strings")
+        raise TuningPresetError("expected a list of strings", field=f"{where}.assumptions")
     for key in ("description", "source"):
         if not isinstance(data.get(key, ""), str):
-            raise TuningPresetError(f"{where}.{key}: expected a string")
+            raise TuningPresetError("expected a string", field=f"{where}.{key}")
     return base, tuple(assumptions)
 
 
@@ -296,7 +296,7 @@ def parse_tuning_preset(spec: MCASpec, name: str, data: Any) -> TuningPreset:
     profile, weights = _criteria_and_weights(where, data)
     space_data = data.get("space")
     if not isinstance(space_data, Mapping) or not space_data:
-        raise TuningPresetError(f"{where}.space: expected a non-empty mapping of parameter ranges")
+        raise TuningPresetError("expected a non-empty mapping of parameter ranges", field=f"{where}.space")
     ranges = [_search_range(spec, known, f"{where}.space.{pname}", pname, entry)
               for pname, entry in space_data.items()]
     params = [param for param, _ in ranges]
@@ -337,4 +337,4 @@ def load_tuning_preset(mca: str, name: str = "default") -> TuningPreset:
     if str(name).lower() in GENERATED:
         return GENERATED[str(name).lower()](spec)
     raise TuningPresetError(f"unknown tuning preset {name!r} for {spec.name}; "
-                            f"known: {tuning_preset_names(spec.name)}")
+                            f"known: {names(tuning_preset_names(spec.name))}")

@@ -78,8 +78,8 @@ def parse_aggregate(name: str) -> tuple[str, float | None]:
             p = math.nan
         if 0 < p < 1:
             return "quantile", p
-    raise TuningProblemError(f"aggregate: expected 'worst', 'mean' or a quantile 'q<p>' with 0 < p < 1 "
-                             f"(e.g. 'q0.75'), got {name!r}")
+    raise TuningProblemError(f"expected 'worst', 'mean' or a quantile 'q<p>' with 0 < p < 1 "
+                             f"(e.g. 'q0.75'), got {name!r}", field="aggregate")
 
 
 def aggregate(values: Sequence[float], name: str) -> float:
@@ -121,24 +121,26 @@ class RideSet:
 
     def __post_init__(self) -> None:
         if not isinstance(self.problem, TuningProblem):
-            raise TuningProblemError(f"problem: expected a TuningProblem, got {type(self.problem).__name__}")
+            raise TuningProblemError(f"expected a TuningProblem, got {type(self.problem).__name__}",
+                                     field="problem")
         parse_aggregate(self.aggregate)
         if self.feasibility not in FEASIBILITY:
-            raise TuningProblemError(f"feasibility: expected one of {_names(FEASIBILITY)}, "
-                                     f"got {self.feasibility!r}")
+            raise TuningProblemError(f"expected one of {_names(FEASIBILITY)}, "
+                                     f"got {self.feasibility!r}", field="feasibility")
         rides = tuple((str(name), csv) for name, csv in self.rides)
         if not rides:
-            raise TuningProblemError("tracks: a ride set needs at least one track")
+            raise TuningProblemError("a ride set needs at least one track", field="tracks")
         names = [name for name, _ in rides]
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
-            raise TuningProblemError(f"tracks: {dupes[0]!r} is listed twice")
+            raise TuningProblemError(f"{dupes[0]!r} is listed twice", field="tracks")
         object.__setattr__(self, "rides", rides)
         scales = tuple(float(k) for k in self.scales)
         if scales and self.problem.tunes_scale:
-            raise TuningProblemError("scales: the problem searches the outer scale k; give no scales")
+            raise TuningProblemError("the problem searches the outer scale k; give no scales", field="scales")
         if any(not (math.isfinite(k) and k > 0) for k in scales) or len(set(scales)) < len(scales):
-            raise TuningProblemError(f"scales: expected distinct positive outer scales, got {list(scales)}")
+            raise TuningProblemError(f"expected distinct positive outer scales, got {list(scales)}",
+                                     field="scales")
         object.__setattr__(self, "scales", scales)
         items = [(name, csv, k) for k in (scales or (self.problem.scale,)) for name, csv in rides]
         object.__setattr__(self, "_problems", tuple(
@@ -155,7 +157,7 @@ class RideSet:
             try:
                 rides.append((name, csv_snapshot(name)))
             except OSError as exc:
-                raise TuningProblemError(f"tracks: {name}: {exc.strerror or exc}") from None
+                raise TuningProblemError(f"{name}: {exc.strerror or exc}", field="tracks") from None
         return cls(problem=problem, rides=tuple(rides), aggregate=aggregate, scales=tuple(scales),
                    feasibility=feasibility)
 
@@ -243,7 +245,8 @@ class RideSetBackend(Backend):
 
     def map(self, problem: TuningProblem, params_list: Sequence[Mapping[str, Any]]) -> list[Evaluation]:
         if problem != self.ride_set.problem:
-            raise TuningProblemError("problem: a RideSetBackend evaluates its ride set's problem only")
+            raise TuningProblemError("a RideSetBackend evaluates its ride set's problem only",
+                                     field="problem")
         return [r.aggregate for r in evaluate_rides(self.ride_set, params_list, self.inner)]
 
     def close(self) -> None:

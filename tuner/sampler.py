@@ -20,14 +20,14 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from mcas.errors import names
+from mcas.errors import McatuneError, names
 from tuner.space import SearchSpace
 
 STATE_FORMAT = 1
 TRIAL_STATUSES = ("ok", "failed")
 
 
-class SamplerError(ValueError):
+class SamplerError(McatuneError):
     """Bad use of a sampler (unknown trial number, bad batch size, bad state); names the field."""
 
 
@@ -176,7 +176,7 @@ class Sampler(ABC):
     def ask(self, n: int = 1) -> list[Candidate]:
         """Up to ``n`` new candidates (fewer near the end of the budget, or [] when finished)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise SamplerError(f"ask: n must be a positive integer, got {n!r}")
+            raise SamplerError(f"n must be a positive integer, got {n!r}", field="ask")
         k = min(int(n), self.budget - self._issued)
         if k <= 0 or self._algorithm_stopped:
             return []
@@ -199,7 +199,7 @@ class Sampler(ABC):
         numbers = set()
         for i, r in enumerate(results):
             if not isinstance(r, Trial):
-                raise SamplerError(f"tell: results[{i}] must be a Trial, got {type(r).__name__}")
+                raise SamplerError(f"results[{i}] must be a Trial, got {type(r).__name__}", field="tell")
             if r.number not in self._pending or r.number in numbers:
                 raise SamplerError(
                     f"tell: results[{i}] trial number {r.number} was not asked or is already told"
@@ -233,13 +233,13 @@ class Sampler(ABC):
     def load_state_dict(cls, state: Mapping[str, Any]) -> Sampler:
         """Rebuild a sampler from :meth:`state_dict` output; the continuation is identical."""
         if not isinstance(state, Mapping):
-            raise SamplerError("load_state_dict: state must be a mapping")
+            raise SamplerError("state must be a mapping", field="load_state_dict")
         for key in ("format", "sampler", "space", "budget", "seed", "config", "issued", "told", "pending",
                     "queue", "rng", "algorithm"):
             if key not in state:
-                raise SamplerError(f"load_state_dict: state is missing key {key!r}")
+                raise SamplerError(f"state is missing key {key!r}", field="load_state_dict")
         if state["format"] != STATE_FORMAT:
-            raise SamplerError(f"load_state_dict: state format {state['format']!r} != {STATE_FORMAT}")
+            raise SamplerError(f"state format {state['format']!r} != {STATE_FORMAT}", field="load_state_dict")
         if state["sampler"] != cls.name:
             raise SamplerError(
                 f"load_state_dict: state 'sampler' is {state['sampler']!r}, expected {cls.name!r}"
@@ -290,7 +290,7 @@ def ask_batches(sampler: Sampler, batch_size: int, driver: str) -> Iterator[list
         candidates = sampler.ask(batch_size)
         if not candidates:
             if sampler.pending:  # pragma: no cover - both drivers always tell what they asked
-                raise SamplerError(f"{driver}: sampler has pending candidates but proposes none")
+                raise SamplerError("sampler has pending candidates but proposes none", field=f"{driver}")
             return
         yield candidates
 

@@ -33,7 +33,7 @@ SETTING_NAMES: dict[str, tuple[str, ...]] = {
     + tuple(f.name for f in fields(SwarmSettings)),
     "random": (), "de": ("popsize", "mutation", "recombination", "strategy"), "tpe": (), "cmaes": (),
 }
-"""The control settings a study may set per sampler (``StudyConfig.sampler_options``): the MVMO /
+"""The control settings a study may set per sampler (``Study.sampler_options``): the MVMO /
 MVMO-SH settings dataclasses' fields and DE's scipy controls.  Plain JSON values; each sampler
 validates its own, naming the field."""
 
@@ -95,7 +95,7 @@ def evaluate(f: Objective, candidate: Candidate) -> Trial:
 def optimize(f: Objective, space: SearchSpace, sampler: Sampler, batch_size: int = 1) -> OptimizationResult:
     """Sequential driver: ask ``batch_size`` candidates, evaluate them, tell, until the budget is spent."""
     if sampler.space != space:
-        raise SamplerError("optimize: sampler.space differs from the given space")
+        raise SamplerError("sampler.space differs from the given space", field="optimize")
     trials: list[Trial] = []
     for candidates in ask_batches(sampler, batch_size, "optimize"):
         results = [evaluate(f, c) for c in candidates]

@@ -17,13 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from mcas.errors import names
+from mcas.errors import McatuneError, names
 
 UNIT_TOLERANCE = 1e-9
 """How far outside [0, 1] a unit coordinate may stray (round-off) before it is an error."""
 
 
-class SearchSpaceError(ValueError):
+class SearchSpaceError(McatuneError):
     """Invalid parameter definition or parameter values; the message names the parameter."""
 
 
@@ -80,7 +80,8 @@ class SearchSpace:
         seen: set[str] = set()
         for p in params:
             if not isinstance(p, Param):
-                raise SearchSpaceError(f"SearchSpace.params: expected Param, got {type(p).__name__} ({p!r})")
+                raise SearchSpaceError(f"expected Param, got {type(p).__name__} ({p!r})",
+                                       field="SearchSpace.params")
             if p.name in seen:
                 raise SearchSpaceError(f"param {p.name!r}: duplicate parameter name")
             seen.add(p.name)
@@ -213,11 +214,11 @@ class SearchSpace:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> SearchSpace:
         if not isinstance(data, Mapping) or "params" not in data:
-            raise SearchSpaceError("SearchSpace.from_dict: expected a mapping with key 'params'")
+            raise SearchSpaceError("expected a mapping with key 'params'", field="SearchSpace.from_dict")
         params = []
         for i, entry in enumerate(data["params"]):
             if not isinstance(entry, Mapping):
-                raise SearchSpaceError(f"params[{i}]: expected a mapping, got {entry!r}")
+                raise SearchSpaceError(f"expected a mapping, got {entry!r}", field=f"params[{i}]")
             unknown = sorted(set(entry) - {"name", "low", "high", "log", "integer"})
             if unknown:
                 raise SearchSpaceError(f"params[{i}] ({entry.get('name')!r}): unknown keys {unknown}")

@@ -133,14 +133,14 @@ def _sampler_for(problem: TuningProblem, sampler: str | Sampler, budget: int | N
     """A ready sampler checked against ``problem`` (its space, budget and seed), or one built by name."""
     if isinstance(sampler, Sampler):
         if sampler.space != problem.space:
-            raise SamplerError("sampler: its search space differs from problem.space")
+            raise SamplerError("its search space differs from problem.space", field="sampler")
         if budget is not None and budget != sampler.budget:
-            raise SamplerError(f"budget: {budget} differs from the sampler's budget {sampler.budget}")
+            raise SamplerError(f"{budget} differs from the sampler's budget {sampler.budget}", field="budget")
         if seed is not None and seed != sampler.seed:
-            raise SamplerError(f"seed: {seed} differs from the sampler's seed {sampler.seed}")
+            raise SamplerError(f"{seed} differs from the sampler's seed {sampler.seed}", field="seed")
         return sampler
     if budget is None:
-        raise SamplerError("budget: required when the sampler is given by name")
+        raise SamplerError("required when the sampler is given by name", field="budget")
     with quiet_optuna():
         return make_sampler(sampler, problem.space, budget, seed, **dict(sampler_options or {}))
 
@@ -212,7 +212,7 @@ def tune(
     if batch_size is None:
         batch_size = max(1, int(getattr(be, "workers", 1)))
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
-        raise SamplerError(f"batch_size: must be a positive integer, got {batch_size!r}")
+        raise SamplerError(f"must be a positive integer, got {batch_size!r}", field="batch_size")
     run = _Run(records=[], t0=time.perf_counter())
     try:
         with quiet_optuna():

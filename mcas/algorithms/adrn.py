@@ -43,6 +43,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from mcas.algorithms.base import MCASpec, StepOutput, param
+from mcas.errors import McatuneError
 from mcas.kernels import adrn as kernel
 from mcas.motion import MCAOutput, Target
 
@@ -72,7 +73,7 @@ ASSUMPTIONS = (
 )
 
 
-class ADRNParameterError(ValueError):
+class ADRNParameterError(McatuneError):
     """Inconsistent ADRN parameters; the message names the field."""
 
 
@@ -124,19 +125,20 @@ class ADRNParams:
         for f in fields(self):
             v = getattr(self, f.name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ADRNParameterError(f"ADRNParams.{f.name}: must be a finite number, got {v!r}")
+                raise ADRNParameterError(f"must be a finite number, got {v!r}", field=f"ADRNParams.{f.name}")
             lo, hi = f.metadata.get("limits", (-math.inf, math.inf))
             if not lo <= v <= hi:
-                raise ADRNParameterError(f"ADRNParams.{f.name}: {v} outside its admissible range "
-                                         f"[{lo}, {hi}]")
+                raise ADRNParameterError(f"{v} outside its admissible range "
+                                         f"[{lo}, {hi}]", field=f"ADRNParams.{f.name}")
         for name in ("tilt_rate_limit", "tilt_angle_limit"):
             if not getattr(self, name) > 0:
-                raise ADRNParameterError(f"ADRNParams.{name}: must be > 0, got {getattr(self, name)!r}")
+                raise ADRNParameterError(f"must be > 0, got {getattr(self, name)!r}",
+                                         field=f"ADRNParams.{name}")
         for i in (1, 2, 3):
             lo, p0, hi = (getattr(self, f"p{i}_min"), getattr(self, f"p{i}0"), getattr(self, f"p{i}_max"))
             if not lo <= p0 <= hi:
-                raise ADRNParameterError(f"ADRNParams.p{i}0: {p0} outside [p{i}_min, p{i}_max] = "
-                                         f"[{lo}, {hi}]")
+                raise ADRNParameterError(f"{p0} outside [p{i}_min, p{i}_max] = "
+                                         f"[{lo}, {hi}]", field=f"ADRNParams.p{i}0")
 
 
 def adaptation_cost(p: ADRNParams, a_dy, a_Sy, phi_dot_d, phi_dot, S_y, v_y, phi, p1, p2, p3):
@@ -157,7 +159,7 @@ class ADRNStepper:
 
     def __init__(self, p: ADRNParams, Ts: float):
         if not (isinstance(Ts, (int, float)) and math.isfinite(Ts) and Ts > 0):
-            raise ADRNParameterError(f"ADRN: sample time Ts must be a positive number, got {Ts!r}")
+            raise ADRNParameterError(f"sample time Ts must be a positive number, got {Ts!r}", field="ADRN")
         self.params, self.Ts = p, float(Ts)
         self.reset()
 

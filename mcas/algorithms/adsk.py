@@ -41,6 +41,7 @@ from mcas.algorithms.clg import (
     step_output,
 )
 from mcas.blocks.filters import DiscreteFilter, highpass_2nd_polys
+from mcas.errors import McatuneError
 from mcas.kernels import clg as kernel
 from mcas.motion import MCAOutput, Target
 from mcas.plant.profile import PlantProfile
@@ -55,7 +56,7 @@ ADSK_ASSUMPTIONS: tuple[str, ...] = (
 )
 
 
-class ADSKParameterError(ValueError):
+class ADSKParameterError(McatuneError):
     """Inconsistent ADSK parameters; the message names the field."""
 
 
@@ -98,10 +99,10 @@ class ADSKParams(CLGParams):
         for name, init in (("K", "alpha_k"), ("zeta", "alpha_zeta"), ("omega_n", "alpha_omega_n")):
             lo, hi, v = getattr(self, f"{name}_min"), getattr(self, f"{name}_max"), getattr(self, init)
             if not lo <= hi:
-                raise ADSKParameterError(f"ADSK: {name}_min = {lo} must not exceed {name}_max = {hi}")
+                raise ADSKParameterError(f"{name}_min = {lo} must not exceed {name}_max = {hi}", field="ADSK")
             if not lo <= v <= hi:
-                raise ADSKParameterError(f"ADSK: initial value {init} = {v} outside its adaptation bounds "
-                                         f"[{name}_min, {name}_max] = [{lo}, {hi}]")
+                raise ADSKParameterError(f"initial value {init} = {v} outside its adaptation bounds "
+                                         f"[{name}_min, {name}_max] = [{lo}, {hi}]", field="ADSK")
 
 
 AdskSample = tuple[ClgRow, float, float, float, float]

@@ -16,7 +16,7 @@ from importlib import resources
 from typing import Any, Generic, Protocol, TypeVar
 
 from mcas.data_files import read_yaml
-from mcas.errors import FieldError
+from mcas.errors import FieldError, McatuneError
 from mcas.errors import names as _names
 from mcas.motion import MCAOutput, Target
 
@@ -66,9 +66,9 @@ class MCASpec(Generic[P]):
     uses_plant: bool = False
     """True when ``run`` takes ``plant=`` (MCAs working in the plant's cylindrical geometry)."""
     check: Callable[[Any, float], None] | None = None
-    """Raises ``ValueError`` when these parameters cannot run on a track of sample time Ts: the checks
-    ``run`` makes before simulating (the MPCs' whole-sample T_mpc, integer horizons, Nc <= Np), so a
-    study is refused before its budget is spent."""
+    """Raises a :class:`~mcas.errors.McatuneError` when these parameters cannot run on a track of
+    sample time Ts: the checks ``run`` makes before simulating (the MPCs' whole-sample T_mpc, integer
+    horizons, Nc <= Np), so a study is refused before its budget is spent."""
 
     @property
     def causal(self) -> bool:
@@ -80,7 +80,7 @@ class MCASpec(Generic[P]):
     def preset(self, name: str) -> Any:
         presets = self.presets()
         if name not in presets:
-            raise ValueError(f"unknown preset {name!r} for {self.name}; known: {_names(sorted(presets))}")
+            raise McatuneError(f"unknown preset {name!r} for {self.name}; known: {_names(sorted(presets))}")
         return presets[name]
 
     def preset_readings(self, name: str) -> tuple[str, ...]:
@@ -89,6 +89,14 @@ class MCASpec(Generic[P]):
 
     def schema(self) -> list[dict[str, Any]]:
         return param_schema(self.params_type)
+
+    def check_parameter_name(self, name: str, field: str, *, also: tuple[str, ...] = ()) -> None:
+        """The one rule on a parameter name, for every layer that takes one (a held value, a search
+        range, a preset's entry): a parameter of this MCA, or one of ``also`` (e.g. the outer scale k)."""
+        known = [f["name"] for f in self.schema()]
+        if name not in known and name not in also:
+            extra = f" or {_names(also)}" if also else ""
+            raise FieldError(field, f"not a parameter of {self.name} (known: {_names(sorted(known))}{extra})")
 
 
 def param_schema(params_type: type) -> list[dict[str, Any]]:

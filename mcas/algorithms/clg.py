@@ -42,6 +42,7 @@ from mcas.blocks.filters import (
     highpass_3rd,
     highpass_3rd_polys,
 )
+from mcas.errors import McatuneError
 from mcas.kernels import clg as kernel
 from mcas.motion import CylindricalMotion, MCAOutput, Target
 from mcas.plant.profile import PlantProfile
@@ -141,9 +142,10 @@ HISTORY = ("R", "R_dot", "R_ddot", "alpha", "alpha_dot", "alpha_ddot", "z", "z_d
 def clg_coefficients(p: CLGParams, Ts: float, R0: float, z0: float) -> np.ndarray:
     """The ``mcas.kernels.clg.CLG_COEF`` vector: fixed R/z channel filters, the three HP₁, rate limits."""
     if not R0 > 0.0:
-        raise ValueError(f"CLG: nominal head radius R0 must be > 0, got {R0!r}")
+        raise McatuneError(f"nominal head radius R0 must be > 0, got {R0!r}", field="CLG")
     if not (p.roll_rate_limit > 0 and p.pitch_rate_limit > 0):
-        raise ValueError(f"rate limiter: rate must be > 0, got {p.roll_rate_limit!r}, {p.pitch_rate_limit!r}")
+        raise McatuneError(f"rate limiter: rate must be > 0, got {p.roll_rate_limit!r}, "
+                           f"{p.pitch_rate_limit!r}")
     kR, wR, zR, bR = p.channel("R")
     kZ, wZ, zZ, bZ = p.channel("z")
     return np.array([0.5 * Ts, kR, wR, zR, *first_order_highpass(bR, Ts),

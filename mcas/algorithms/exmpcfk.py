@@ -39,11 +39,12 @@ from mcas.blocks.linear_mpc import (
     Prediction,
     oversampling,
 )
+from mcas.errors import McatuneError
 from mcas.kernels import mpc as kernel
 from mcas.motion import G, MCAOutput, Target
 
 
-class ExMPCFKParamError(ValueError):
+class ExMPCFKParamError(McatuneError):
     """Bad exMPCFK parameter; the message names the field."""
 
 
@@ -89,7 +90,7 @@ class ExMPCFKParams:
 def _integer(p: ExMPCFKParams, name: str) -> int:
     v = getattr(p, name)
     if not (abs(v - round(v)) < 1e-9 and round(v) >= 1):
-        raise ExMPCFKParamError(f"exMPCFK.{name}: must be a positive integer, got {v!r}")
+        raise ExMPCFKParamError(f"must be a positive integer, got {v!r}", field=f"exMPCFK.{name}")
     return int(round(v))
 
 

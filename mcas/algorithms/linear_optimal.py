@@ -31,6 +31,7 @@ from mcas.blocks.riccati import (
 )
 from mcas.blocks.state_space import DISCRETISATION, DiscreteStateSpace
 from mcas.blocks.vestibular import vestibular_model
+from mcas.errors import McatuneError
 from mcas.motion import G, MCAOutput, Target
 
 OMEGA_TH = float(np.deg2rad(6.0))
@@ -74,8 +75,8 @@ def design(structure: WashoutStructure, p: object) -> WashoutSolution:
     try:
         problem = build(vest, A_c, B_c, gam, q, r, rc)
         return solve_washout(problem)
-    except ValueError as exc:
-        raise ValueError(f"{structure.name}: {exc}") from None
+    except McatuneError as exc:
+        raise McatuneError(f"{structure.name}: {exc}") from None
 
 
 def discrete_filters(structure: WashoutStructure, p: object, Ts: float) -> DiscreteStateSpace:

@@ -40,6 +40,7 @@ from mcas.blocks.linear_mpc import INTERIOR_MARGIN, OnlineQP, ParametricQP, Pred
 from mcas.blocks.lq_tracking import discretise_zoh
 from mcas.blocks.state_space import DiscreteStateSpace
 from mcas.blocks.vestibular import vestibular_model
+from mcas.errors import McatuneError
 from mcas.kernels import mpc as kernel
 from mcas.motion import G, MCAOutput, Target
 
@@ -47,7 +48,7 @@ VESTIBULAR = "OpRN"
 """Reduced Reid–Nahon vestibular model (eq. 4.24-4.25 with the OpRN row of Tab. B.1/B.2)."""
 
 
-class MPCParamError(ValueError):
+class MPCParamError(McatuneError):
     """Bad MPC* parameter; the message names the field."""
 
 
@@ -84,7 +85,7 @@ class MPCParams:
 def _integer(p: MPCParams, name: str) -> int:
     v = getattr(p, name)
     if not (abs(v - round(v)) < 1e-9 and round(v) >= 1):
-        raise MPCParamError(f"MPC.{name}: must be a positive integer, got {v!r}")
+        raise MPCParamError(f"must be a positive integer, got {v!r}", field=f"MPC.{name}")
     return int(round(v))
 
 
@@ -118,7 +119,8 @@ def horizons(p: MPCParams) -> tuple[int, int]:
     """(Np, Nc); MPCParamError unless both are positive integers with Nc <= Np."""
     Np, Nc = _integer(p, "Np"), _integer(p, "Nc")
     if Nc > Np:
-        raise MPCParamError(f"MPC.Nc: control horizon {Nc} must not exceed the prediction horizon Np = {Np}")
+        raise MPCParamError(f"control horizon {Nc} must not exceed the prediction horizon Np = {Np}",
+                            field="MPC.Nc")
     return Np, Nc
 
 

@@ -42,6 +42,7 @@ import numpy as np
 
 from mcas.algorithms.base import MCASpec
 from mcas.blocks.filters import highpass_2nd, highpass_3rd, lowpass_2nd
+from mcas.errors import McatuneError
 from mcas.motion import G
 
 LINEAR_MCAS = ("CLRN", "CLG", "OpS", "OpRN", "OpT", "OpTYM")
@@ -60,7 +61,7 @@ DEFAULT_OMEGA = np.logspace(-2.0, 2.0, 401)
 """Default frequency grid of the Bode plots, rad/s (the decade range of Fig. 5.5)."""
 
 
-class FrequencyAnalysisError(ValueError):
+class FrequencyAnalysisError(McatuneError):
     """Bad input to a frequency analysis; the message names the field."""
 
 
@@ -94,15 +95,15 @@ class SinacoriBoundaries:
                      "medium_phase_deg"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
-                raise FrequencyAnalysisError(f"SinacoriBoundaries.{name}: must be > 0, got {v!r}")
+                raise FrequencyAnalysisError(f"must be > 0, got {v!r}", field=f"SinacoriBoundaries.{name}")
         if not self.medium_gain_min <= self.high_gain_min <= self.gain_max:
-            raise FrequencyAnalysisError("SinacoriBoundaries: need medium_gain_min <= high_gain_min <= "
+            raise FrequencyAnalysisError("need medium_gain_min <= high_gain_min <= "
                                          f"gain_max, got {self.medium_gain_min}, {self.high_gain_min}, "
-                                         f"{self.gain_max}")
+                                         f"{self.gain_max}", field="SinacoriBoundaries")
         if self.high_phase_deg > self.medium_phase_deg:
-            raise FrequencyAnalysisError("SinacoriBoundaries: high_phase_deg must not exceed "
+            raise FrequencyAnalysisError("high_phase_deg must not exceed "
                                          f"medium_phase_deg, got {self.high_phase_deg} > "
-                                         f"{self.medium_phase_deg}")
+                                         f"{self.medium_phase_deg}", field="SinacoriBoundaries")
 
     def region(self, gain: float, phase_deg: float) -> str:
         """'high', 'medium' or 'low' for a gain and a phase distortion (degrees, sign ignored)."""
@@ -138,8 +139,9 @@ class ZaichikLevels:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.high_max) and np.isfinite(self.medium_min)
                 and 0 < self.high_max < self.medium_min):
-            raise FrequencyAnalysisError(f"ZaichikLevels: need 0 < high_max < medium_min, got "
-                                         f"high_max={self.high_max!r}, medium_min={self.medium_min!r}")
+            raise FrequencyAnalysisError(f"need 0 < high_max < medium_min, got "
+                                         f"high_max={self.high_max!r}, medium_min={self.medium_min!r}",
+     field="ZaichikLevels")
 
     def level(self, omega_n: float) -> str:
         if omega_n <= self.high_max:
@@ -182,8 +184,9 @@ class SpecificForcePaths:
     def combined(self) -> Any:
         """HP + LP (eq. 5.1) as one python-control system; only when r_Sz = 0 (else improper)."""
         if self.r_Sz != 0.0:
-            raise FrequencyAnalysisError(f"{self.mca}: with r_Sz = {self.r_Sz} the combined TF has the "
-                                         "improper -r_Sz*s*phi_dot term; use bode() (path by path)")
+            raise FrequencyAnalysisError(f"with r_Sz = {self.r_Sz} the combined TF has the "
+                                         "improper -r_Sz*s*phi_dot term; use bode() (path by path)",
+                                         field=f"{self.mca}")
         return self.translational + self.tilt
 
     def ideal_tilt(self) -> Any:
@@ -201,8 +204,8 @@ def _check_params(spec: MCASpec, params: Any) -> Any:
     if params is None:
         return spec.params_type()
     if not isinstance(params, spec.params_type):
-        raise FrequencyAnalysisError(f"params: expected {spec.params_type.__name__} for {spec.name}, "
-                                     f"got {type(params).__name__}")
+        raise FrequencyAnalysisError(f"expected {spec.params_type.__name__} for {spec.name}, "
+                                     f"got {type(params).__name__}", field="params")
     return params
 
 
@@ -274,7 +277,7 @@ def linear_transfer_functions(spec: MCASpec | str, params: Any = None, Ts: float
 
         spec = get_mca(spec)
     if not (isinstance(Ts, (int, float)) and np.isfinite(Ts) and Ts > 0):
-        raise FrequencyAnalysisError(f"Ts: must be a positive sample time in s, got {Ts!r}")
+        raise FrequencyAnalysisError(f"must be a positive sample time in s, got {Ts!r}", field="Ts")
     if spec.name not in LINEAR_MCAS:
         reason = NOT_LTI_REASONS.get(spec.name, "no linear realisation")
         raise NotLinearMCAError(f"{spec.name} is not a linear time-invariant MCA ({reason}); frequency "
@@ -294,10 +297,10 @@ def linear_transfer_functions(spec: MCASpec | str, params: Any = None, Ts: float
 def _omega_grid(omega: Any) -> np.ndarray:
     w = DEFAULT_OMEGA if omega is None else np.atleast_1d(np.asarray(omega, dtype=float))
     if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
-        raise FrequencyAnalysisError("omega: must be a non-empty 1-D array of positive finite frequencies "
-                                     "in rad/s")
+        raise FrequencyAnalysisError("must be a non-empty 1-D array of positive finite frequencies "
+                                     "in rad/s", field="omega")
     if np.any(np.diff(w) <= 0):
-        raise FrequencyAnalysisError("omega: frequencies must be strictly increasing")
+        raise FrequencyAnalysisError("frequencies must be strictly increasing", field="omega")
     return w
 
 
@@ -308,7 +311,7 @@ def frequency_response(system: Any, omega: np.ndarray, Ts: float | None = None) 
         system = control.sample_system(system, Ts, method="tustin")
     resp = control.frequency_response(system, np.asarray(omega, dtype=float))
     if not np.allclose(resp.omega, omega):  # pragma: no cover - guards a python-control behaviour change
-        raise FrequencyAnalysisError("omega: python-control changed the frequency grid")
+        raise FrequencyAnalysisError("python-control changed the frequency grid", field="omega")
     return np.asarray(resp.complex, dtype=complex).reshape(-1)
 
 
@@ -335,7 +338,7 @@ class BodeData:
 
     def _pick(self, which: str) -> np.ndarray:
         if which not in ("hp", "lp", "total"):
-            raise FrequencyAnalysisError(f"which: must be 'hp', 'lp' or 'total', got {which!r}")
+            raise FrequencyAnalysisError(f"must be 'hp', 'lp' or 'total', got {which!r}", field="which")
         return getattr(self, which)
 
     def as_dict(self) -> dict[str, Any]:
@@ -354,8 +357,8 @@ def bode(paths: SpecificForcePaths, omega: Any = None, *, discrete: bool = False
     w = _omega_grid(omega)
     Ts = paths.Ts if discrete else None
     if discrete and w[-1] >= np.pi / paths.Ts:
-        raise FrequencyAnalysisError(f"omega: discrete Bode data need omega < pi/Ts = {np.pi / paths.Ts:.4g} "
-                                     f"rad/s, got up to {w[-1]:.4g}")
+        raise FrequencyAnalysisError(f"discrete Bode data need omega < pi/Ts = {np.pi / paths.Ts:.4g} "
+                                     f"rad/s, got up to {w[-1]:.4g}", field="omega")
     hp = frequency_response(paths.translational, w, Ts)
     lp = frequency_response(paths.tilt, w, Ts)
     if paths.tilt_rate is not None and paths.r_Sz != 0.0:
@@ -387,7 +390,7 @@ def sinacori(paths: SpecificForcePaths, k: float = 1.0,
     """Sinacori/Schroeder point of the translational HP (thesis 5.2.3a): gain k·|HP(j·1)|, phase."""
     b = SinacoriBoundaries() if boundaries is None else boundaries
     if not (np.isfinite(k) and k > 0):
-        raise FrequencyAnalysisError(f"k: must be a positive scale factor, got {k!r}")
+        raise FrequencyAnalysisError(f"must be a positive scale factor, got {k!r}", field="k")
     h = frequency_response(paths.translational, np.array([b.frequency]))[0]
     phase = float(np.degrees(np.angle(h)))
     gain = float(k * abs(h))

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mcas.errors import McatuneError
 from mcas.kernels import mpc as kernel
 from mcas.kernels.mpc import interior_solution
 
@@ -42,7 +43,7 @@ INTERIOR_MARGIN = 1e-6
 """Slack (in the constraint's units) by which U₀ must clear every bound to skip the QP solve."""
 
 
-def oversampling(T_mpc: float, Ts: float, where: str, error: type[ValueError] = ValueError) -> int:
+def oversampling(T_mpc: float, Ts: float, where: str, error: type[McatuneError] = McatuneError) -> int:
     """Track samples per MPC step, T_mpc / Ts, which must be a whole number ≥ 1 (thesis 4.6: the
     MPC runs at its own rate T_mpc, the input is held in between).  The error names the two
     nearest admissible T_mpc, so a 100 Hz ride gets a usable hint."""
@@ -82,9 +83,10 @@ class Prediction:
         A, B = np.asarray(A, float), np.asarray(B, float)
         n = B.shape[0]
         if not (isinstance(N, int) and N >= 1):
-            raise ValueError(f"Prediction: horizon N must be an integer ≥ 1, got {N!r}")
+            raise McatuneError(f"horizon N must be an integer ≥ 1, got {N!r}", field="Prediction")
         if not (isinstance(Nc, int) and 1 <= Nc <= N):
-            raise ValueError(f"Prediction: control horizon Nc must be an integer in [1, N={N}], got {Nc!r}")
+            raise McatuneError(f"control horizon Nc must be an integer in [1, N={N}], got {Nc!r}",
+                               field="Prediction")
         Xu, Xt, Uu = kernel.condense(np.ascontiguousarray(A), np.ascontiguousarray(B), N, Nc, n + n_extra)
         return cls(A=A, B=B, N=N, Nc=Nc, n_extra=n_extra, Xu=Xu, Xt=Xt, Uu=Uu)
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from mcas.errors import McatuneError
+
 ASSUMPTIONS = ("nonlinear scale (A.3): odd extension b(-a) = -b(a); beyond a_max linear with slope s1",)
 
 
@@ -21,10 +23,10 @@ def hermite_coefficients(s0: float, s1: float, a_max: float,
                          b_max: float) -> tuple[float, float, float, float]:
     """(c0, c1, c2, c3) of eq. A.6-A.7."""
     if not (np.isfinite(a_max) and a_max > 0):
-        raise ValueError(f"nonlinear scale: a_max must be > 0, got {a_max!r}")
+        raise McatuneError(f"nonlinear scale: a_max must be > 0, got {a_max!r}")
     for name, v in (("s0", s0), ("s1", s1), ("b_max", b_max)):
         if not np.isfinite(v) or v < 0:
-            raise ValueError(f"nonlinear scale: {name} must be finite and ≥ 0, got {v!r}")
+            raise McatuneError(f"nonlinear scale: {name} must be finite and ≥ 0, got {v!r}")
     c2 = (3.0 * b_max - 2.0 * s0 * a_max - s1 * a_max) / a_max**2
     c3 = (s0 * a_max - 2.0 * b_max + s1 * a_max) / a_max**3
     return 0.0, float(s0), float(c2), float(c3)

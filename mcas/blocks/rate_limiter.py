@@ -12,18 +12,19 @@ import math
 
 import numpy as np
 
+from mcas.errors import McatuneError
 from mcas.kernels import compiled
 
 
-class RateLimiterInputError(ValueError):
+class RateLimiterInputError(McatuneError):
     """Bad argument to a rate limiter; the message names the argument."""
 
 
 def _positive(name: str, value: float) -> float:
     value = float(value)
     if not math.isfinite(value) or value <= 0.0:
-        raise RateLimiterInputError(f"limit_rate_and_acceleration: {name} must be a positive finite "
-                                    f"number, got {value!r}")
+        raise RateLimiterInputError(f"{name} must be a positive finite "
+                                    f"number, got {value!r}", field="limit_rate_and_acceleration")
     return value
 
 
@@ -46,17 +47,18 @@ def limit_rate_and_acceleration(target: np.ndarray, Ts: float, rate_max: float, 
     """
     target = np.asarray(target, dtype=float)
     if target.ndim != 1 or target.size == 0:
-        raise RateLimiterInputError(f"limit_rate_and_acceleration: target must be a non-empty 1-D "
-                                    f"array, got shape {target.shape}")
+        raise RateLimiterInputError(f"target must be a non-empty 1-D "
+                                    f"array, got shape {target.shape}", field="limit_rate_and_acceleration")
     if not np.all(np.isfinite(target)):
         bad = int(np.flatnonzero(~np.isfinite(target))[0])
-        raise RateLimiterInputError(f"limit_rate_and_acceleration: target is not finite at sample {bad}")
+        raise RateLimiterInputError(f"target is not finite at sample {bad}",
+                                    field="limit_rate_and_acceleration")
     Ts = _positive("Ts", Ts)
     v_max = _positive("rate_max", rate_max)
     h = _positive("accel_max", accel_max) * Ts
     x = float(x0)
     if not math.isfinite(x):
-        raise RateLimiterInputError(f"limit_rate_and_acceleration: x0 must be finite, got {x0!r}")
+        raise RateLimiterInputError(f"x0 must be finite, got {x0!r}", field="limit_rate_and_acceleration")
 
     x_arr, v_arr = _limit_kernel(target, Ts, v_max, h, x)
     a_arr = np.empty_like(v_arr)

@@ -38,6 +38,8 @@ import numpy as np
 from scipy import linalg
 from scipy.linalg.lapack import get_lapack_funcs
 
+from mcas.errors import McatuneError
+
 if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
     import control
 
@@ -48,7 +50,7 @@ SIMULATOR_STATES = ("iiint_a", "iint_a", "int_a", "phi")
 """Names of the possible simulator states x_c (Tab. B.3): ∫S_y, S_y, v_Sy, φ_S."""
 
 
-class WashoutDesignError(ValueError):
+class WashoutDesignError(McatuneError):
     """An optimal washout problem without a solution; the message names the cause."""
 
 
@@ -63,8 +65,8 @@ def simulator_states(names: Sequence[str], inputs: Sequence[str], zero_star: flo
     names, inputs = list(names), list(inputs)
     bad = [nm for nm in names if nm not in SIMULATOR_STATES]
     if bad:
-        raise WashoutDesignError(f"simulator_states: unknown state(s) {names(bad)}; "
-                                 f"known: {names(SIMULATOR_STATES)}")
+        raise WashoutDesignError(f"unknown state(s) {names(bad)}; "
+                                 f"known: {names(SIMULATOR_STATES)}", field="simulator_states")
     n, m = len(names), len(inputs)
     A = zero_star * np.eye(n)
     B = np.zeros((n, m))
@@ -73,13 +75,13 @@ def simulator_states(names: Sequence[str], inputs: Sequence[str], zero_star: flo
     for nm, i in idx.items():
         if nm in feeds:
             if feeds[nm] not in idx:
-                raise WashoutDesignError(f"simulator_states: {nm} needs {feeds[nm]} in x_c")
+                raise WashoutDesignError(f"{nm} needs {feeds[nm]} in x_c", field="simulator_states")
             A[i, idx[feeds[nm]]] = 1.0
         elif nm == "int_a":
             B[i, inputs.index("a_y")] = 1.0
         elif nm == "phi":
             if "phi_dot" not in inputs:
-                raise WashoutDesignError("simulator_states: phi as a state needs phi_dot as an input")
+                raise WashoutDesignError("phi as a state needs phi_dot as an input", field="simulator_states")
             B[i, inputs.index("phi_dot")] = 1.0
     return A, B
 
@@ -131,8 +133,8 @@ def _weights(q: Sequence[float], r: Sequence[float], rc: Sequence[float]) -> tup
     for label, vals, strict in (("q", q, False), ("r", r, True), ("rc", rc, False)):
         for i, v in enumerate(vals):
             if not np.isfinite(v) or v < 0 or (strict and v == 0):
-                raise WashoutDesignError(f"weights: {label}{i + 1} must be {'> 0' if strict else '≥ 0'}, "
-                                         f"got {v!r}")
+                raise WashoutDesignError(f"{label}{i + 1} must be {'> 0' if strict else '≥ 0'}, "
+                                         f"got {v!r}", field="weights")
     Gw = np.diag(np.concatenate((np.asarray(q, float), np.asarray(rc, float))))
     return Gw, np.diag(np.asarray(r, float))
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mcas.errors import McatuneError
 from mcas.kernels import compiled
 
 
@@ -12,7 +13,7 @@ class RateLimiterState:
 
     def __init__(self, rate: float, Ts: float, x0: float = 0.0):
         if not rate > 0:
-            raise ValueError(f"rate limiter: rate must be > 0, got {rate!r}")
+            raise McatuneError(f"rate limiter: rate must be > 0, got {rate!r}")
         self._dmax = float(rate) * Ts
         self._x0 = float(x0)
         self.x = self._x0

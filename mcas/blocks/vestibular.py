@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mcas.errors import McatuneError
 from mcas.motion import G
 
 if TYPE_CHECKING:  # python-control is imported where it is used: ~1 s a process that needs none
@@ -44,7 +45,7 @@ ROTATION_INPUTS = ("phi", "phi_dot")
 """Rotational input of the vestibular system: the roll angle φ (OpS, OpRN) or its rate φ̇ (OpT...)."""
 
 
-class VestibularModelError(ValueError):
+class VestibularModelError(McatuneError):
     """A vestibular model that cannot be realised; the message names the field."""
 
 
@@ -57,7 +58,8 @@ def observable_canonical(den: Sequence[float], nums: Sequence[Sequence[float]]
     """
     den = np.asarray(den, dtype=float)
     if den.ndim != 1 or den.size < 2 or den[0] == 0:
-        raise VestibularModelError(f"observable_canonical: denominator must have degree ≥ 1, got {den}")
+        raise VestibularModelError(f"denominator must have degree ≥ 1, got {den}",
+                                   field="observable_canonical")
     lead = den[0]
     den = den / lead
     n = den.size - 1
@@ -69,8 +71,9 @@ def observable_canonical(den: Sequence[float], nums: Sequence[Sequence[float]]
     for j, num in enumerate(nums):
         num = np.trim_zeros(np.asarray(num, dtype=float), "f")
         if num.size > n + 1:
-            raise VestibularModelError(f"observable_canonical: numerator {j} of degree {num.size - 1} "
-                                       f"exceeds the denominator degree {n} (improper)")
+            raise VestibularModelError(f"numerator {j} of degree {num.size - 1} "
+                                       f"exceeds the denominator degree {n} (improper)",
+                                       field="observable_canonical")
         num = np.concatenate((np.zeros(n + 1 - num.size), num)) / lead
         D[0, j] = num[0]
         B[:, j] = (num - num[0] * den)[1:]
@@ -345,5 +348,5 @@ def vestibular_model(name: str) -> VestibularModel:
     for known, model in VESTIBULAR_MODELS.items():
         if known.lower() == str(key).lower():
             return model
-    raise ValueError(f"unknown vestibular model {name!r}; known: {', '.join(VESTIBULAR_MODELS)} "
+    raise McatuneError(f"unknown vestibular model {name!r}; known: {', '.join(VESTIBULAR_MODELS)} "
                      "(aliases OpT, OpTYM)")

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mcas.errors import names
+from mcas.errors import McatuneError, names, read_input_file
 
 EE_COORDINATES = ("x_E", "y_E", "z_E", "phi_E", "theta_E", "psi_E")
 
@@ -87,7 +87,7 @@ def _refuse_unknown(data: Mapping[str, Any], record: type, what: str) -> None:
     """A ValueError naming the keys of ``data`` that are no field of the dataclass ``record``."""
     unknown = set(data) - {f.name for f in fields(record)}
     if unknown:
-        raise ValueError(f"plant profile: unknown {what} {names(sorted(unknown))}")
+        raise McatuneError(f"plant profile: unknown {what} {names(sorted(unknown))}")
 
 
 def _limits_from_mapping(data: Mapping[str, Any]) -> WorkspaceLimits:
@@ -99,7 +99,7 @@ def _limits_from_mapping(data: Mapping[str, Any]) -> WorkspaceLimits:
         else:
             lo, hi = (float(v) for v in value)
             if not lo < hi:
-                raise ValueError(f"plant profile: limits.{key} lower bound must be below upper bound")
+                raise McatuneError(f"plant profile: limits.{key} lower bound must be below upper bound")
             kwargs[key] = (lo, hi)
     return WorkspaceLimits(**kwargs)
 
@@ -131,9 +131,9 @@ def load_plant_profile(path: str | Path | None = None, *, text: str | None = Non
         if path is None:
             text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
         else:
-            text = Path(path).read_text()
+            text = read_input_file(path)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ValueError(f"plant profile {path or '<text>'}: not valid YAML ({exc})") from None
+        raise McatuneError(f"plant profile {path or '<text>'}: not valid YAML ({exc})") from None
     return plant_profile_from_mapping(data or {})

@@ -27,6 +27,7 @@ from functools import lru_cache
 import numpy as np
 
 from mcas.blocks.rate_limiter import limit_rate_and_acceleration
+from mcas.errors import McatuneError
 from mcas.kernels import compiled
 from mcas.kernels.arrays import (
     cumulative_trapezoid,
@@ -53,7 +54,7 @@ KINEMATICS_ASSUMPTIONS: tuple[str, ...] = (
 """Readings of the kinematics where the thesis is silent (reported in every SimulatedMotion)."""
 
 
-class PlantInputError(ValueError):
+class PlantInputError(McatuneError):
     """MCA output the plant cannot simulate; the message names the offending field."""
 
 
@@ -66,11 +67,11 @@ def default_plant_profile() -> PlantProfile:
 def _series(name: str, value: object, n: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n,):
-        raise PlantInputError(f"plant: {name} must have shape ({n},) like the target time grid, "
-                              f"got {arr.shape}")
+        raise PlantInputError(f"{name} must have shape ({n},) like the target time grid, "
+                              f"got {arr.shape}", field="plant")
     bad = first_nonfinite(np.ascontiguousarray(arr))
     if bad >= 0:
-        raise PlantInputError(f"plant: {name} is not finite at sample {bad}")
+        raise PlantInputError(f"{name} is not finite at sample {bad}", field="plant")
     return arr
 
 
@@ -93,14 +94,14 @@ def _dedup(*groups: tuple[str, ...]) -> tuple[str, ...]:
 def _check_time(out: MCAOutput, target: Target) -> tuple[np.ndarray, float]:
     t = np.asarray(target.t, dtype=float)
     if t.ndim != 1 or t.size < 3:
-        raise PlantInputError(f"plant: target.t must be a 1-D grid of at least 3 samples, "
-                              f"got shape {t.shape}")
+        raise PlantInputError(f"target.t must be a 1-D grid of at least 3 samples, "
+                              f"got shape {t.shape}", field="plant")
     out_t = np.asarray(out.t, dtype=float)
     if out_t.shape != t.shape or not np.abs(out_t - t).max() <= 1e-9:  # allclose(atol=1e-9), NaN fails
-        raise PlantInputError("plant: MCAOutput.t must equal the target time grid target.t")
+        raise PlantInputError("MCAOutput.t must equal the target time grid target.t", field="plant")
     Ts = float(t[1] - t[0])
     if not Ts > 0.0 or not np.abs(np.diff(t) - Ts).max() <= 1e-12 + 1e-6 * Ts:
-        raise PlantInputError("plant: target.t must be uniform and increasing")
+        raise PlantInputError("target.t must be uniform and increasing", field="plant")
     return t, Ts
 
 
@@ -126,8 +127,8 @@ def _cartesian_centre(out: MCAOutput, n: int, Ts: float, profile: PlantProfile,
     a_Sy = _series("MCAOutput.a_Sy", out.a_Sy, n)
     R_c = profile.head_radius - d_fwd
     if not R_c > 0.0:
-        raise PlantInputError(f"plant: rotation_centre forward offset {d_fwd} m puts the centre of "
-                              f"rotation at radius {R_c} m (must be > 0)")
+        raise PlantInputError(f"rotation_centre forward offset {d_fwd} m puts the centre of "
+                              f"rotation at radius {R_c} m (must be > 0)", field="plant")
     if out.v_y is not None:
         v_y = _series("MCAOutput.v_y", out.v_y, n)
     elif out.S_y is not None:
@@ -160,8 +161,8 @@ def _cylindrical_centre(cyl: CylindricalMotion, n: int, Ts: float) -> dict[str, 
         coords.update({name: x, f"{name}_dot": x_dot, f"{name}_ddot": x_ddot})
     if np.any(coords["R"] <= 0.0):
         bad = int(np.flatnonzero(coords["R"] <= 0.0)[0])
-        raise PlantInputError(f"plant: MCAOutput.cylindrical.R must be > 0, got {coords['R'][bad]} "
-                              f"at sample {bad}")
+        raise PlantInputError(f"MCAOutput.cylindrical.R must be > 0, got {coords['R'][bad]} "
+                              f"at sample {bad}", field="plant")
     return coords
 
 
@@ -321,10 +322,11 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
     try:
         d_fwd, d_up = (float(v) for v in out.rotation_centre)
     except (TypeError, ValueError) as exc:
-        raise PlantInputError(f"plant: MCAOutput.rotation_centre must be (forward, up) in m, "
-                              f"got {out.rotation_centre!r}") from exc
+        raise PlantInputError(f"MCAOutput.rotation_centre must be (forward, up) in m, "
+                              f"got {out.rotation_centre!r}", field="plant") from exc
     if not (np.isfinite(d_fwd) and np.isfinite(d_up)):
-        raise PlantInputError(f"plant: MCAOutput.rotation_centre must be finite, got {out.rotation_centre!r}")
+        raise PlantInputError(f"MCAOutput.rotation_centre must be finite, got {out.rotation_centre!r}",
+                              field="plant")
     phi = _series("MCAOutput.phi", out.phi, n)
     phi_dot = (_derivative(phi, Ts) if out.phi_dot is None
                else _series("MCAOutput.phi_dot", out.phi_dot, n))

@@ -13,13 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
+from mcas.errors import McatuneError, read_input_file
 from mcas.motion import SimulatedMotion
 
 RSI_HEADER = ("t[s]", "x_E[m]", "y_E[m]", "z_E[m]", "phi_E[rad]", "theta_E[rad]", "psi_E[rad]")
 """Column headers with units of the exported file."""
 
 
-class RsiExportError(ValueError):
+class RsiExportError(McatuneError):
     """Bad export argument or malformed RSI file; the message names the argument, row or column."""
 
 
@@ -60,7 +61,7 @@ def write_rsi_csv(motion: SimulatedMotion, path: str | Path, cycle: float = 0.01
 def read_rsi_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a file written by ``write_rsi_csv`` back into (t, pose); checks the header and values."""
     path = Path(path)
-    lines = path.read_text().splitlines()
+    lines = read_input_file(path).splitlines()
     if not lines:
         raise RsiExportError(f"rsi file {path}: empty, expected header {','.join(RSI_HEADER)}")
     header = tuple(h.strip() for h in lines[0].split(","))

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from mcas.errors import McatuneError, read_input_file
 from mcas.tracks.csv_export import write_track_csv
 from mcas.tracks.csv_import import CSVTrackLimits, TrackCSVError, read_track_csv
 from mcas.tracks.iso_lane_change import IsoDoubleLaneChangeParams, iso_double_lane_change
@@ -123,7 +124,7 @@ def get_track(name_or_path: str, Ts: float | None = None, *, resample: bool = Fa
     if name_or_path.lower().endswith(".csv"):
         return read_track_csv(Path(name_or_path), Ts=Ts, resample=resample)
     if name_or_path not in TRACKS:
-        raise ValueError(f"unknown track {name_or_path!r}; known: {', '.join(TRACKS)} "
+        raise McatuneError(f"unknown track {name_or_path!r}; known: {', '.join(TRACKS)} "
                          "(or a path to a .csv file)")
     return TRACKS[name_or_path](Ts)
 
@@ -133,7 +134,7 @@ def csv_snapshot(name_or_path: str) -> str | None:
     depends on the file again); None for a built-in track name."""
     if not name_or_path.lower().endswith(".csv"):
         return None
-    return Path(name_or_path).read_text(encoding="utf-8-sig")
+    return read_input_file(name_or_path, encoding="utf-8-sig")
 
 
 def resolve_track(name_or_path: str, csv_text: str | None = None) -> Track:

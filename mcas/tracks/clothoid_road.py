@@ -63,7 +63,7 @@ class RoadBuilder:
     def straight(self, length: float) -> RoadBuilder:
         """A straight; the road must end straight before (κ = 0)."""
         if self.kappa != 0:
-            raise ManoeuvreError("road: a straight must follow a clothoid back to curvature 0")
+            raise ManoeuvreError("a straight must follow a clothoid back to curvature 0", field="road")
         return self._to(length, 0.0)
 
     def clothoid(self, length: float, kappa_end: float) -> RoadBuilder:
@@ -76,14 +76,14 @@ class RoadBuilder:
 
     def _to(self, length: float, kappa_end: float) -> RoadBuilder:
         if not (np.isfinite(length) and length > 0):
-            raise ManoeuvreError(f"road: element length must be > 0, got {length!r}")
+            raise ManoeuvreError(f"element length must be > 0, got {length!r}", field="road")
         self._s.append(self._s[-1] + float(length))
         self._kappa.append(float(kappa_end))
         return self
 
     def build(self) -> Road:
         if self.kappa != 0:
-            raise ManoeuvreError("road: must end straight (curvature 0)")
+            raise ManoeuvreError("must end straight (curvature 0)", field="road")
         return Road(s=np.array(self._s), kappa=np.array(self._kappa))
 
 

@@ -31,11 +31,12 @@ from types import MappingProxyType
 
 import numpy as np
 
+from mcas.errors import FieldError, McatuneError, read_input_file
 from mcas.motion import G
 from mcas.tracks.track import Track
 
 
-class TrackCSVError(ValueError):
+class TrackCSVError(McatuneError):
     """Bad track CSV; ``row`` is the 1-based data row (None: header/file), ``column`` the column name."""
 
     def __init__(self, message: str, *, row: int | None = None, column: str | None = None,
@@ -99,7 +100,7 @@ def _read_source(path_or_text: str | os.PathLike) -> tuple[str, str, str]:
     if isinstance(path_or_text, str) and ("\n" in path_or_text or path_or_text == ""):
         return path_or_text, "<text>", "csv"
     path = Path(path_or_text)
-    return path.read_text(encoding="utf-8-sig"), str(path), path.stem
+    return read_input_file(path, encoding="utf-8-sig"), str(path), path.stem
 
 
 def _parse_header(cells: list[str], line: int, source: str) -> list[_Column]:
@@ -207,9 +208,9 @@ def read_track_csv(path_or_text: str | os.PathLike, *, Ts: float | None = None, 
     """
     text, source, default_name = _read_source(path_or_text)
     if resample and Ts is None:
-        raise ValueError("read_track_csv: resample=True needs a target Ts")
+        raise FieldError("Ts", "resample=True needs a target Ts")
     if Ts is not None and (not np.isfinite(Ts) or Ts <= 0):
-        raise ValueError(f"read_track_csv: Ts must be a positive finite number, got {Ts!r}")
+        raise FieldError("Ts", f"must be a positive finite number, got {Ts!r}")
 
     numbered = [(k, cells) for k, cells in enumerate(csv.reader(text.splitlines()), start=1)
                 if cells and any(c.strip() for c in cells) and not cells[0].lstrip().startswith("#")]

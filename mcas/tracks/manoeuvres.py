@@ -24,13 +24,14 @@ from dataclasses import dataclass, fields
 import numpy as np
 from scipy.optimize import brentq
 
+from mcas.errors import McatuneError
 from mcas.tracks.track import DEFAULT_TS, Track, path_from_curvature, track_from_lateral_acceleration
 
 KMH = 1 / 3.6
 """m/s per km/h."""
 
 
-class ManoeuvreError(ValueError):
+class ManoeuvreError(McatuneError):
     """A manoeuvre parameter is invalid or asks for an unreachable geometry."""
 
 

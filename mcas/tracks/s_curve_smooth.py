@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mcas.errors import McatuneError
 from mcas.tracks.s_curve import SCurveParams
 from mcas.tracks.track import DEFAULT_TS, Track, track_from_lateral_acceleration
 
@@ -47,13 +48,14 @@ class SmoothSCurveParams:
         for name in ("v", "s_curve", "Ts"):
             value = getattr(self, name)
             if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"SmoothSCurveParams.{name} must be a positive finite number, got {value!r}")
+                raise McatuneError(f"SmoothSCurveParams.{name} must be a positive finite number, "
+                                   f"got {value!r}")
         for name in ("straight_in", "straight_out"):
             value = getattr(self, name)
             if not np.isfinite(value) or value < 0:
-                raise ValueError(f"SmoothSCurveParams.{name} must be a finite number >= 0, got {value!r}")
+                raise McatuneError(f"SmoothSCurveParams.{name} must be a finite number >= 0, got {value!r}")
         if self.peak is not None and (not np.isfinite(self.peak) or self.peak <= 0):
-            raise ValueError("SmoothSCurveParams.peak must be None or a positive finite number, "
+            raise McatuneError("SmoothSCurveParams.peak must be None or a positive finite number, "
                              f"got {self.peak!r}")
 
     @property

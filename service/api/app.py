@@ -45,8 +45,8 @@ def create_app(settings: ApiSettings, store: Store | None = None, limits: Limits
     """The FastAPI app on ``settings.db_url`` (or the given store); ``settings.token`` is required;
     ``limits``: the connection-level limits (default :class:`Limits`, i.e. loopback hosts only)."""
     if not settings.token:
-        raise SettingsError("token: the API needs a bearer token (MCATUNE_TOKEN, or let 'mcatune serve' "
-                            "generate one)")
+        raise SettingsError("the API needs a bearer token (MCATUNE_TOKEN, or let 'mcatune serve' "
+                            "generate one)", field="token")
     assets = _swagger_assets()
     app = FastAPI(title="mcatune", version="1", description=DESCRIPTION, openapi_url="/openapi.json",
                   docs_url=None if assets else "/docs", redoc_url=None)

@@ -2,9 +2,9 @@
 
 * pydantic validation errors → 422, ``detail`` as FastAPI gives it plus a one-line
   ``message`` such as ``"body.budget: Input should be less than or equal to 100000"``;
-* domain errors (a :class:`~mcas.errors.FieldError`: ``StudyConfigError``, ``make_params``,
-  ``RatingError`` ...) → 422 in the same shape, the field read from ``.field``; any other
-  ``ValueError`` → 422 on ``body``;
+* the bad-input family (:class:`~mcas.errors.McatuneError`: ``StudyConfigError``, ``make_params``,
+  ``RatingError``, ``TrackCSVError`` ...) → 422 in the same shape, the field read from ``.field``
+  (``body`` when the error names none); no other exception is ever taken for bad input;
 * unknown study → 404; a body over the limit → 413 (:class:`BodySizeLimit`, pure ASGI);
 * anything else → 500 ``internal error`` with an id, logged with its traceback.
 """
@@ -22,7 +22,7 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import Match
 
-from mcas.errors import FieldError
+from mcas.errors import FieldError, McatuneError
 from service.encoding import jsonable
 from studies.config import field_errors
 
@@ -42,13 +42,10 @@ def problem(status: int, detail: Any, message: str, headers: dict[str, str] | No
                         headers=headers)
 
 
-def value_error_response(exc: ValueError) -> JSONResponse:
-    """A 4xx naming the field a :class:`FieldError` carries (``body`` for any other ValueError)."""
-    if isinstance(exc, FieldError):
-        name, msg = exc.field, str(exc)
-    else:
-        name, text = "body", (str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
-        msg = f"body: {text}"
+def field_error_response(exc: McatuneError) -> JSONResponse:
+    """A 4xx naming the field the error carries (``body`` when it names none)."""
+    name = exc.field or "body"
+    msg = f"{name}: {exc.message}"
     status = getattr(exc, "status_code", 422)
     return problem(status, [{"loc": ["body", *name.split(".")], "msg": msg, "type": "value_error"}], msg)
 
@@ -93,15 +90,17 @@ def install_error_handlers(app: FastAPI) -> None:
             headers["Allow"] = ", ".join(allowed_methods(request))
         return problem(exc.status_code, detail, detail, headers=headers or None)
 
-    @app.exception_handler(ValueError)
-    async def _value(_request: Request, exc: ValueError) -> JSONResponse:
-        return value_error_response(exc)
+    @app.exception_handler(McatuneError)
+    async def _bad_input(_request: Request, exc: McatuneError) -> JSONResponse:
+        return field_error_response(exc)
 
     @app.exception_handler(Exception)
     async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
         error_id = uuid.uuid4().hex[:12]
         log.exception("internal error %s on %s %s", error_id, request.method, request.url.path, exc_info=exc)
-        return problem(500, "internal error", f"internal error (id {error_id}; see the server log)")
+        message = f"internal error (id {error_id}; see the server log)"
+        return JSONResponse({"detail": "internal error", "error_id": error_id, "message": message},
+                            status_code=500)
 
 
 class BodyTooLarge(Exception):

@@ -29,6 +29,7 @@ from fastapi import FastAPI, HTTPException, Request
 from sqlalchemy.exc import SQLAlchemyError
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 
+from mcas.errors import McatuneError
 from service.api.errors import problem
 from studies.store import StoreError, is_unavailable
 
@@ -45,7 +46,7 @@ DOCS_CSP = CSP.replace("script-src 'self'", "script-src 'self' 'unsafe-inline'")
 """Swagger UI's page starts itself with one inline script."""
 
 
-class LimitsError(ValueError):
+class LimitsError(McatuneError):
     """A bad limit; the message names the field (or its environment variable)."""
 
 
@@ -82,17 +83,18 @@ class Limits:
         for name in ints:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise LimitsError(f"{name}: must be a positive integer, got {v!r}")
+                raise LimitsError(f"must be a positive integer, got {v!r}", field=f"{name}")
         for name in ("request_timeout_s", "db_busy_timeout_s", "response_timeout_s"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < float("inf"):
-                raise LimitsError(f"{name}: must be a positive finite number of seconds, got {v!r}")
+                raise LimitsError(f"must be a positive finite number of seconds, got {v!r}", field=f"{name}")
         if self.max_event_streams >= self.limit_concurrency:
-            raise LimitsError(f"max_event_streams: must stay below limit_concurrency "
-                              f"({self.limit_concurrency}) so that other requests still get a connection")
+            raise LimitsError(f"must stay below limit_concurrency "
+                              f"({self.limit_concurrency}) so that other requests still get a connection",
+     field="max_event_streams")
         hosts = tuple(h.strip() for h in self.allowed_hosts if h.strip())
         if not hosts:
-            raise LimitsError("allowed_hosts: give at least one host name (or '*')")
+            raise LimitsError("give at least one host name (or '*')", field="allowed_hosts")
         object.__setattr__(self, "allowed_hosts", hosts)
 
     @classmethod
@@ -110,7 +112,7 @@ class Limits:
                 try:
                     values[f.name] = float(env[key]) if f.type == "float" else int(env[key])
                 except ValueError:
-                    raise LimitsError(f"{key}: expected a number, got {env[key]!r}") from None
+                    raise LimitsError(f"expected a number, got {env[key]!r}", field=f"{key}") from None
         values.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**values)
 

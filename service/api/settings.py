@@ -14,10 +14,11 @@ from typing import Annotated, Any
 from pydantic import AliasChoices, Field, ValidationError, field_validator
 from pydantic_settings import BaseSettings, EnvSettingsSource, NoDecode, SettingsConfigDict
 
+from mcas.errors import McatuneError
 from studies.config import MAX_BATCH, MAX_BUDGET, field_errors
 
 
-class SettingsError(ValueError):
+class SettingsError(McatuneError):
     """A bad setting; the message names the field (and its environment variable)."""
 
 
@@ -36,15 +37,16 @@ Seconds = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 def check_token(token: str) -> str:
     """``token`` if it is long and varied enough to be a bearer secret, else :class:`SettingsError`."""
     if not token.strip():
-        raise SettingsError("token: blank (MCATUNE_TOKEN); unset it and 'mcatune serve' generates one")
+        raise SettingsError("blank (MCATUNE_TOKEN); unset it and 'mcatune serve' generates one",
+                            field="token")
     if any(c.isspace() for c in token):
-        raise SettingsError("token: must not contain whitespace (MCATUNE_TOKEN)")
+        raise SettingsError("must not contain whitespace (MCATUNE_TOKEN)", field="token")
     if len(token) < MIN_TOKEN_CHARS:
-        raise SettingsError(f"token: use at least {MIN_TOKEN_CHARS} characters (MCATUNE_TOKEN)")
+        raise SettingsError(f"use at least {MIN_TOKEN_CHARS} characters (MCATUNE_TOKEN)", field="token")
     if len(set(token)) < MIN_TOKEN_DISTINCT:
-        raise SettingsError(f"token: too predictable, fewer than {MIN_TOKEN_DISTINCT} distinct characters "
+        raise SettingsError(f"too predictable, fewer than {MIN_TOKEN_DISTINCT} distinct characters "
                             "(MCATUNE_TOKEN); generate one with "
-                            "python -c 'import secrets; print(secrets.token_urlsafe(32))'")
+                            "python -c 'import secrets; print(secrets.token_urlsafe(32))'", field="token")
     return token
 
 
@@ -97,7 +99,7 @@ class ApiSettings(BaseSettings):
             env = ENV_NAMES.get(err.field, ENV_PREFIX + err.field.upper())
             raise SettingsError(f"{err.field} ({env}): {err.message}") from None
         if self.max_csv_bytes > self.max_body_bytes:
-            raise SettingsError("max_csv_bytes: must not exceed max_body_bytes")
+            raise SettingsError("must not exceed max_body_bytes", field="max_csv_bytes")
         if self.token is not None:
             check_token(self.token)
 

@@ -3,6 +3,7 @@
 function serves ``/api/simulate``, ``/api/studies`` and ``/api/sweeps``, so a track one of them
 refuses, all refuse (a study never queues a ride whose every trial would fail)."""
 
+from mcas.errors import McatuneError
 from mcas.tracks import read_track_csv
 from mcas.tracks.track import Track
 from service.api.errors import InputProblem
@@ -31,6 +32,6 @@ def uploaded_track(text: str, max_bytes: int, name: str = "upload", field: str =
         raise InputProblem(field, "expected CSV text: a header row and data rows, one per line")
     try:
         track = read_track_csv(text, name=name)
-    except ValueError as exc:
+    except McatuneError as exc:
         raise InputProblem(field, str(exc)) from None
     return check_simulable(track, field)

@@ -14,8 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from mcas.errors import McatuneError
 
-class TrialDataError(ValueError):
+
+class TrialDataError(McatuneError):
     """A malformed trial row; the message names the row and the field."""
 
 
@@ -46,7 +48,8 @@ def _column(trials: Sequence[Mapping[str, Any]], name: str, default: Any = None)
         return [row.get(name, default) for row in trials]
     except AttributeError:
         bad = next(i for i, row in enumerate(trials) if not isinstance(row, Mapping))
-        raise TrialDataError(f"trials[{bad}]: expected a mapping, got {type(trials[bad]).__name__}") from None
+        raise TrialDataError(f"expected a mapping, got {type(trials[bad]).__name__}",
+                             field=f"trials[{bad}]") from None
 
 
 def _floats(values: list[Any], name: str) -> np.ndarray:
@@ -56,7 +59,8 @@ def _floats(values: list[Any], name: str) -> np.ndarray:
     except (TypeError, ValueError):
         for i, v in enumerate(cells):  # only to name the offending row
             if isinstance(v, str) or not np.isscalar(v):
-                raise TrialDataError(f"trials[{i}].{name}: expected a number or null, got {v!r}") from None
+                raise TrialDataError(f"expected a number or null, got {v!r}",
+                                     field=f"trials[{i}].{name}") from None
         raise
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from criteria.profile import CriteriaProfile
 from criteria.scale_factors import internal_scale_factor
+from mcas.errors import McatuneError
 from mcas.motion import Target
 from mcas.plant.profile import WorkspaceLimits
 
@@ -32,7 +33,7 @@ DISPLAY_DECIMALS = 5
 """Decimal places of the drawn values (display units) in the JSON payload: 1e-5 is far below a pixel."""
 
 
-class PanelDataError(ValueError):
+class PanelDataError(McatuneError):
     """A ride artifact that cannot be drawn; the message names the series."""
 
 
@@ -101,10 +102,10 @@ class Panels:
 
 def _channel(series: Mapping[str, Sequence[float]], name: str, n: int | None) -> np.ndarray:
     if name not in series:
-        raise PanelDataError(f"series.{name}: missing from the ride")
+        raise PanelDataError("missing from the ride", field=f"series.{name}")
     y = np.asarray(series[name], dtype=float)
     if y.ndim != 1 or (n is not None and y.size != n):
-        raise PanelDataError(f"series.{name}: expected {n} samples, got shape {y.shape}")
+        raise PanelDataError(f"expected {n} samples, got shape {y.shape}", field=f"series.{name}")
     return y
 
 
@@ -160,8 +161,8 @@ def fig_5_15_panels(series: Mapping[str, Sequence[float]], target: Target, profi
     t = _channel(series, "t", None)
     n = t.size
     if np.asarray(target.t).size != n:
-        raise PanelDataError(f"series.t: the ride has {n} samples, the target track "
-                             f"{target.track.name!r} {np.asarray(target.t).size}")
+        raise PanelDataError(f"the ride has {n} samples, the target track "
+                             f"{target.track.name!r} {np.asarray(target.t).size}", field="series.t")
     f_V = np.asarray(target.f_y, dtype=float)
     panels = []
     for spec in specs:

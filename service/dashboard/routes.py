@@ -69,9 +69,9 @@ def _study(store: Store, study_id: str) -> dict[str, Any]:
 
 
 def _problem(row: dict[str, Any]):
-    from studies.config import StudyConfig
+    from studies.config import Study
 
-    return StudyConfig.from_mapping(row["config"]).problem()  # StudyConfigError → 422 naming the field
+    return Study.stored(row["config"]).problem()  # the record as stored: never validated again
 
 
 def _best_trial(store: Store, row: dict[str, Any]) -> dict[str, Any]:
@@ -85,11 +85,11 @@ def rsi_csv_text(row: dict[str, Any], params: dict[str, Any], cycle: float | Non
     """Re-simulate ``params`` of the study ``row`` (:func:`studies.replay.replay`) and return the EE pose
     at the RSI cycle (default: the plant's) as CSV text."""
     from mcas.plant.rsi_export import write_rsi_csv
-    from studies.config import StudyConfig
+    from studies.config import Study
     from studies.replay import replay
     from tuner.cost import problem_context
 
-    study = StudyConfig.from_mapping(row["config"])
+    study = Study.stored(row["config"])
     ride = replay(study, params)
     plant = problem_context(study.problem()).plant
     with tempfile.TemporaryDirectory(prefix="mcatune-rsi-") as tmp:

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mcas.errors import McatuneError
 
-class DashboardSettingsError(ValueError):
+
+class DashboardSettingsError(McatuneError):
     """A bad dashboard setting; the message names the field."""
 
 
@@ -26,11 +28,12 @@ class DashboardSettings:
         for name in ("path", "api_prefix"):
             v = getattr(self, name)
             if not isinstance(v, str) or not v.startswith("/") or v.endswith("/") or len(v) < 2:
-                raise DashboardSettingsError(f"{name}: expected a URL path like '/dashboard' "
-                                             f"(leading, no trailing slash), got {v!r}")
+                raise DashboardSettingsError(f"expected a URL path like '/dashboard' "
+                                             f"(leading, no trailing slash), got {v!r}", field=f"{name}")
         poll = self.poll_s
         if isinstance(poll, bool) or not isinstance(poll, (int, float)) or not 0 < poll < 3600:
-            raise DashboardSettingsError(f"poll_s: expected seconds in (0, 3600), got {self.poll_s!r}")
+            raise DashboardSettingsError(f"expected seconds in (0, 3600), got {self.poll_s!r}",
+                                         field="poll_s")
 
     def assumptions(self) -> tuple[str, ...]:
         return (

@@ -10,6 +10,7 @@ from typing import Annotated, Any
 import anyio
 from fastapi import APIRouter, Depends
 
+from mcas.errors import McatuneError
 from service.api.deps import get_settings, get_simulation_limiter
 from service.api.errors import InputProblem
 from service.api.models import SimulateRequest, SimulateResult
@@ -34,7 +35,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
         raise InputProblem("track_csv", "give either track or track_csv, not both")
     try:
         spec = get_mca(body.mca)
-    except ValueError as exc:
+    except McatuneError as exc:
         raise InputProblem("mca", str(exc)) from None
     params = None
     if body.params is not None:
@@ -43,7 +44,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
         parameter_preset(spec, body.preset)
     try:
         criteria.get_profile(body.criteria)
-    except (ValueError, KeyError) as exc:
+    except (McatuneError, KeyError) as exc:
         raise InputProblem("criteria", str(exc).strip("'\"")) from None
     if body.track_csv is not None:
         track = uploaded_track(body.track_csv, settings.max_csv_bytes)
@@ -74,5 +75,5 @@ async def simulate(body: SimulateRequest, settings: Annotated[ApiSettings, Depen
 
     try:
         return await anyio.to_thread.run_sync(run, limiter=limiter)
-    except (ValueError, ArithmeticError) as exc:
+    except McatuneError as exc:
         raise InputProblem("params", f"the ride cannot be simulated with these inputs: {exc}") from None

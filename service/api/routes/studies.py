@@ -35,7 +35,7 @@ from service.api.settings import ApiSettings
 from service.api.uploads import uploaded_track
 from service.api.views import study_detail, study_summary
 from service.encoding import jsonable
-from studies.config import Name, RideName, StudyConfig, StudyConfigError, Text
+from studies.config import Name, RideName, Study, StudyConfigError, Text
 from studies.store import Store, StoreError
 
 StudyId = Annotated[Text, Path(min_length=1, max_length=64, description="study id (returned on submission)")]
@@ -88,13 +88,13 @@ def track_fields(body, settings: ApiSettings) -> dict[str, Any]:
     return {"track": name, "track_csv": text}
 
 
-def config_from_body(body, cell: dict[str, Any], track: dict[str, Any]) -> StudyConfig:
+def config_from_body(body, cell: dict[str, Any], track: dict[str, Any]) -> Study:
     """The study of a body (``workers`` is the batch size unless ``batch_size`` is given; neither: the
     worker's parallelism, see :func:`studies.runner.run_study`): the body's own fields, the ``cell``
     (mca, scale ... of one sweep cell) and the track fields (:func:`track_fields`)."""
     sweep = {"mcas", "scales"} if "mcas" in type(body).model_fields else set()
     fields = body.model_dump(exclude={"workers", *sweep}, exclude_none=True)
-    return StudyConfig.from_mapping({**fields, **cell, "batch_size": body.batch_size or body.workers,
+    return Study.submit({**fields, **cell, "batch_size": body.batch_size or body.workers,
                                      **track})
 
 
