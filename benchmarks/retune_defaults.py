@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT))
 from pages.rides import retune_markdown  # noqa: E402
 from provenance import stamp  # noqa: E402
 
+from mcas.errors import McatuneError  # noqa: E402
 from mcas.registry import get_mca, mca_names  # noqa: E402
 from mcas.tracks import track_names  # noqa: E402
 from service.simulation import score_ride  # noqa: E402
@@ -70,7 +71,7 @@ def score(mca: str, params, rides=None) -> dict[str, dict[str, int | None]]:
         for k in SCORE_SCALES:
             try:
                 out[ride][f"{k:g}"] = int(score_ride(mca, k, params=params, track=ride).report.MF)
-            except ValueError:
+            except McatuneError:
                 out[ride][f"{k:g}"] = None
     return out
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mcas.errors import McatuneError, read_input_file
 from mcas.motion import SimulatedMotion
 
 POSE_HEADER = ("t[s]", "x_E[m]", "y_E[m]", "z_E[m]", "phi_E[rad]", "theta_E[rad]", "psi_E[rad]")
@@ -28,7 +29,7 @@ RSI_HEADER = (*POSE_HEADER, *AXES_HEADER)
 """Column headers with units of the exported file."""
 
 
-class RsiExportError(ValueError):
+class RsiExportError(McatuneError):
     """Bad export argument or malformed RSI file; the message names the argument, row or column."""
 
 
@@ -92,7 +93,7 @@ def read_rsi_axes(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 def _read_table(path: str | Path, headers: tuple[tuple[str, ...], ...]) -> np.ndarray:
     """The numbers of an RSI file whose header is one of ``headers``; errors name the row and column."""
     path = Path(path)
-    lines = path.read_text().splitlines()
+    lines = read_input_file(path).splitlines()
     if not lines:
         raise RsiExportError(f"rsi file {path}: empty, expected header {','.join(headers[0])}")
     header = tuple(h.strip() for h in lines[0].split(","))
