@@ -9,7 +9,11 @@
   checkout, never a silently recreated empty database.  PostgreSQL connections are
   pre-pinged and time out after ``PG_CONNECT_TIMEOUT_S``.
 * :meth:`Store.check` is the health probe: a real query on every table (and SQLite's
-  ``PRAGMA quick_check``).
+  ``PRAGMA quick_check``), and a write in a transaction it rolls back (a read-only or immutable
+  file, a read-only PostgreSQL, fails it).
+* A SQLite error that says the file itself is damaged, unreadable or read-only (corrupt, not a
+  database, I/O error, read-only: :func:`reopens`) drops every pooled connection, so the next
+  request opens the file afresh: a file put back (or made writable again) is used at once.
 * The schema is created and upgraded by Alembic (own version table
   ``mcatune_alembic_version``) on first use.
 * A batch of trials, the optimiser checkpoint and the study's progress are
@@ -31,7 +35,19 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event, exc, func, insert, literal, select, text, update
+from sqlalchemy import (
+    Engine,
+    column,
+    create_engine,
+    event,
+    exc,
+    func,
+    insert,
+    literal,
+    select,
+    table,
+    update,
+)
 from sqlalchemy.engine import Connection, make_url
 
 from mcas.errors import names
@@ -62,6 +78,8 @@ SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempote
 SUMMARY_SELECT = select(*SUMMARY_COLUMNS)
 STUDY_COUNT = select(func.count()).select_from(study)
 """Built once: constructing a select of 20 columns costs more than SQLite running it."""
+VERSION_TABLE = table("mcatune_alembic_version", column("version_num"))
+"""Alembic's version table (the health check's rolled-back write updates its one row)."""
 WRITE_OPTION = "mcatune_write"
 """Execution option marking a write transaction (SQLite: BEGIN IMMEDIATE)."""
 
@@ -88,6 +106,17 @@ def is_unavailable(err: BaseException) -> bool:
         return False
     return isinstance(err, (exc.OperationalError, exc.InterfaceError, exc.DatabaseError,
                             exc.TimeoutError, exc.DisconnectionError))
+
+
+SQLITE_REOPEN_CODES = {8: "SQLITE_READONLY", 10: "SQLITE_IOERR", 11: "SQLITE_CORRUPT", 26: "SQLITE_NOTADB"}
+"""Primary SQLite result codes after which a connection's view of the file is not to be trusted."""
+
+
+def reopens(err: BaseException) -> bool:
+    """Whether a SQLite driver error means the file, not the statement, is at fault (its primary
+    result code is one of :data:`SQLITE_REOPEN_CODES`): the pool is then dropped and re-opened."""
+    code = getattr(err, "sqlite_errorcode", None)
+    return isinstance(code, int) and (code & 0xFF) in SQLITE_REOPEN_CODES
 
 
 def display_url(url: str) -> str:
@@ -162,6 +191,12 @@ def make_engine(url: str, busy_timeout_s: float = SQLITE_BUSY_TIMEOUT_S) -> Engi
                 if _identity(path) != born:
                     raise StoreUnavailable(f"the study database {path} was deleted or replaced while in use "
                                            "(restore it, or restart on the file you mean)")
+
+        @event.listens_for(engine, "handle_error")
+        def _reopen_on_file_errors(ctx):  # pragma: no cover - via engine use
+            if reopens(ctx.original_exception):
+                ctx.is_disconnect = True  # this connection and the rest of the pool are discarded
+                ctx.invalidate_pool_on_disconnect = True
 
         @event.listens_for(engine, "connect")
         def _sqlite_pragmas(dbapi_conn, _record):  # pragma: no cover - exercised via engine use
@@ -238,18 +273,32 @@ class Store:
     def check(self) -> None:
         """Raise unless the database answers a real query on every table of the schema at the
         migrated revision (SQLite: and ``PRAGMA quick_check`` finds no damage, for files up to
-        ``QUICK_CHECK_MAX_BYTES``, every ``QUICK_CHECK_EVERY_S`` at most).  ``StoreUnavailable`` or
-        the driver's error otherwise."""
+        ``QUICK_CHECK_MAX_BYTES``, every ``QUICK_CHECK_EVERY_S`` at most) and takes a write (an
+        update of the version row, rolled back).  ``StoreUnavailable`` or the driver's error
+        otherwise."""
+        self._check_reads()
+        try:
+            with self.engine.connect() as conn:
+                conn.execution_options(**{WRITE_OPTION: True})  # SQLite: BEGIN IMMEDIATE, the write lock
+                with conn.begin() as tx:
+                    conn.execute(update(VERSION_TABLE).values(version_num=VERSION_TABLE.c.version_num))
+                    tx.rollback()
+        except exc.DBAPIError as err:
+            reason = (str(err.orig or err).strip().splitlines() or [type(err).__name__])[0]
+            raise StoreUnavailable(f"reads work but writes fail: {reason}") from err
+
+    def _check_reads(self) -> None:
         with self.engine.connect() as conn:
-            if not conn.execute(text("SELECT version_num FROM mcatune_alembic_version")).first():
+            if not conn.execute(select(VERSION_TABLE.c.version_num)).first():
                 raise StoreUnavailable("the schema has no migration version")
-            for table in metadata.sorted_tables:
-                conn.execute(select(literal(1)).select_from(table).limit(1)).all()
+            for each in metadata.sorted_tables:
+                conn.execute(select(literal(1)).select_from(each).limit(1)).all()
             path = sqlite_file(self.url)
             due = time.monotonic() - self._quick_checked >= QUICK_CHECK_EVERY_S
             if path is not None and due and path.stat().st_size <= QUICK_CHECK_MAX_BYTES:
                 verdict = conn.exec_driver_sql("PRAGMA quick_check(1)").scalar()
                 if verdict != "ok":
+                    self.engine.dispose()  # a damaged file put back is read afresh on the next check
                     raise StoreUnavailable(f"SQLite integrity check: {verdict}")
                 self._quick_checked = time.monotonic()
 

@@ -514,3 +514,67 @@ def _study_fields(store: Store, like: str) -> tuple[dict, dict]:
     row = store.get_study(like)
     fields = {k: row[k] for k in ("name", "mca", "scale", "preset", "track", "sampler", "seed", "budget")}
     return fields, row["config"]
+
+
+# -- issue 29: faults and protocol, against running servers where the socket matters --------------
+def _checkpointed(path: Path) -> bytes:
+    """The file's bytes once its WAL is folded in (the rows then live in the main file)."""
+    with sqlite3.connect(path) as conn:
+        conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+    return path.read_bytes()
+
+
+def _first(base: str, path: str, status: int, timeout_s: float = 10.0) -> httpx.Response:
+    """GET ``path`` until it answers ``status`` (bounded); the last answer."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        r = httpx.get(base + path, timeout=10)
+        if r.status_code == status or time.monotonic() > deadline:
+            return r
+        time.sleep(0.2)
+
+
+def test_a_truncated_sqlite_file_put_back_is_served_again_without_a_restart(procs, tmp_path, db):
+    base = serve(procs, tmp_path, db)
+    for seed in range(5):
+        assert httpx.post(f"{base}/api/studies", json=body(seed=seed), headers=AUTH, timeout=10).status_code == 202
+    path = Path(db.removeprefix("sqlite:///"))
+    saved = _checkpointed(path)
+    os.truncate(path, 4096)
+    broken = httpx.get(f"{base}/api/health", timeout=10)
+    assert broken.status_code == 503 and "malformed" in broken.json()["database"], broken.text
+    with open(path, "r+b") as f:  # put back in place (same inode): a fresh connection finds it sound
+        f.write(saved)
+    with sqlite3.connect(path) as conn:
+        assert conn.execute("PRAGMA quick_check").fetchone() == ("ok",)
+    healed = _first(base, "/api/health", 200)
+    assert healed.status_code == 200 and healed.json()["status"] == "ok", healed.text
+    assert httpx.get(f"{base}/api/studies", timeout=10).json()["total"] == 5
+    assert httpx.post(f"{base}/api/studies", json=body(seed=9), headers=AUTH, timeout=10).status_code == 202
+
+
+def _immutable(paths: list[Path], on: bool) -> bool:
+    """``chattr +i`` / ``-i`` (root on ext4 here); False where the file system or user cannot."""
+    r = subprocess.run(["chattr", "+i" if on else "-i", *map(str, paths)], capture_output=True)
+    return r.returncode == 0
+
+
+def test_health_proves_it_can_write_an_immutable_database_is_degraded(procs, tmp_path, db):
+    base = serve(procs, tmp_path, db)
+    assert httpx.post(f"{base}/api/studies", json=body(), headers=AUTH, timeout=10).status_code == 202
+    path = Path(db.removeprefix("sqlite:///"))
+    _checkpointed(path)
+    files = sorted(path.parent.glob(path.name + "*"))  # the file, its WAL and shared-memory index
+    if not _immutable(files, True):
+        pytest.skip("chattr +i is not available here (needs root and a file system with the flag)")
+    try:
+        write = httpx.post(f"{base}/api/studies", json=body(seed=2), headers=AUTH, timeout=10)
+        health = httpx.get(f"{base}/api/health", timeout=10)
+    finally:
+        _immutable(files, False)
+    assert write.status_code == 503, write.text
+    assert health.status_code == 503 and health.json()["status"] == "degraded", health.text
+    assert "writes fail" in health.json()["database"], health.text
+    healed = _first(base, "/api/health", 200)  # writable again: healthy without a restart
+    assert healed.status_code == 200, healed.text
+    assert httpx.post(f"{base}/api/studies", json=body(seed=3), headers=AUTH, timeout=10).status_code == 202
