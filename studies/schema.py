@@ -60,6 +60,7 @@ study = Table(
     Column("best_k_S", Float, nullable=True),
     Column("error", Text, nullable=True),
     Column("idempotency_key", String(200), nullable=True, unique=True, index=True),  # the POST's header
+    Column("idempotency_hash", String(64), nullable=True),  # sha256 of the request that came with it
     Column("created_at", DateTime(timezone=True), nullable=False, index=True),
     Column("updated_at", DateTime(timezone=True), nullable=False),
 )

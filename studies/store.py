@@ -73,7 +73,7 @@ QUICK_CHECK_MAX_BYTES = 256 << 20
 QUICK_CHECK_EVERY_S = 30.0
 """... at most once per this period after a clean verdict (an open health endpoint must not let a
 client make the server read the whole file on every request)."""
-SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key"))
+SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key", "idempotency_hash"))
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
 SUMMARY_SELECT = select(*SUMMARY_COLUMNS)
 STUDY_COUNT = select(func.count()).select_from(study)
@@ -90,6 +90,14 @@ class StoreError(RuntimeError):
 
 class LeaseLost(StoreError):
     """The job's lease is held by another worker now: this writer must stop."""
+
+
+class IdempotencyConflict(StoreError):
+    """An ``idempotency_key`` already stored with a different request (``study_id``: the one it queued)."""
+
+    def __init__(self, key: str, study_id: str) -> None:
+        super().__init__(f"idempotency key {key!r} was used for another request (study {study_id})")
+        self.study_id = study_id
 
 
 class StoreUnavailable(StoreError):
@@ -304,11 +312,12 @@ class Store:
 
     # -- studies --------------------------------------------------------------------------
     def create_study(self, fields: Mapping[str, Any], config: Mapping[str, Any],
-                     idempotency_key: str | None = None) -> str:
+                     idempotency_key: str | None = None, request_hash: str | None = None) -> str:
         """Insert a queued study and its job in one transaction; returns the new id.  With an
-        ``idempotency_key`` already stored (a retried request), returns that study's id instead."""
+        ``idempotency_key`` already stored (a retried request), returns that study's id instead, or
+        raises :class:`IdempotencyConflict` when it was stored with another ``request_hash``."""
         if idempotency_key is not None:
-            known = self._study_with_key(idempotency_key)
+            known = self._study_with_key(idempotency_key, request_hash)
             if known is not None:
                 return known
         sid = str(uuid.uuid4())
@@ -318,22 +327,32 @@ class Store:
                "sampler": fields["sampler"], "seed": fields.get("seed"), "budget": int(fields["budget"]),
                "batch_size": int(fields.get("batch_size") or 0),
                "sweep_id": fields.get("sweep_id"), "n_trials": 0, "created_at": t, "updated_at": t,
-               "idempotency_key": idempotency_key}
+               "idempotency_key": idempotency_key,
+               "idempotency_hash": request_hash if idempotency_key is not None else None}
         try:
             with self.transaction() as conn:
                 conn.execute(insert(study), {**row, "config": track_texts.stash(conn, config)})
                 conn.execute(insert(job), {"study_id": sid, "state": "queued", "cancel_requested": False,
                                            "attempts": 0, "updated_at": t})
         except exc.IntegrityError:
-            known = self._study_with_key(idempotency_key) if idempotency_key is not None else None
+            known = (self._study_with_key(idempotency_key, request_hash) if idempotency_key is not None
+                     else None)
             if known is None:
                 raise
             return known  # a concurrent retry with the same key won the insert
         return sid
 
-    def _study_with_key(self, key: str) -> str | None:
+    def _study_with_key(self, key: str, request_hash: str | None) -> str | None:
+        """The study stored with ``key`` (None: none); a different stored hash is a conflict (a study
+        stored without one, before the hash was kept, matches any)."""
         with self.engine.connect() as conn:
-            return conn.execute(select(study.c.id).where(study.c.idempotency_key == key)).scalar()
+            row = conn.execute(select(study.c.id, study.c.idempotency_hash)
+                               .where(study.c.idempotency_key == key)).first()
+        if row is None:
+            return None
+        if None not in (row.idempotency_hash, request_hash) and row.idempotency_hash != request_hash:
+            raise IdempotencyConflict(key, row.id)
+        return row.id
 
     def get_study(self, study_id: str) -> dict[str, Any]:
         with self.engine.connect() as conn:

@@ -578,3 +578,15 @@ def test_health_proves_it_can_write_an_immutable_database_is_degraded(procs, tmp
     healed = _first(base, "/api/health", 200)  # writable again: healthy without a restart
     assert healed.status_code == 200, healed.text
     assert httpx.post(f"{base}/api/studies", json=body(seed=3), headers=AUTH, timeout=10).status_code == 202
+
+
+def test_an_idempotency_key_reused_with_a_different_body_is_a_409(client):
+    key = {"Idempotency-Key": "lab-pc-7f3a-0003", **AUTH}
+    first = client.post("/api/studies", json=body(), headers=key)
+    reordered = client.post("/api/studies", json=dict(reversed(list(body().items()))), headers=key)
+    other = client.post("/api/studies", json=body(seed=2), headers=key)
+    assert first.status_code == reordered.status_code == 202 and first.json()["id"] == reordered.json()["id"]
+    assert other.status_code == 409, other.text
+    assert other.json()["message"] == ("Idempotency-Key: key reused with a different request (it queued "
+                                       f"study {first.json()['id']})"), other.text
+    assert client.get("/api/studies").json()["total"] == 1

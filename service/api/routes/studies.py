@@ -8,6 +8,8 @@ depend on the settings; :func:`write_router` the two submissions, whose bodies c
 server's limits (``build_models``).
 """
 
+import hashlib
+import json
 import uuid
 from typing import Annotated, Any
 
@@ -36,7 +38,7 @@ from service.api.uploads import uploaded_track
 from service.api.views import study_detail, study_summary
 from service.encoding import jsonable
 from studies.config import Name, RideName, StudyConfig, StudyConfigError, Text
-from studies.store import Store, StoreError
+from studies.store import IdempotencyConflict, Store, StoreError
 
 StudyId = Annotated[Text, Path(min_length=1, max_length=64, description="study id (returned on submission)")]
 SweepId = Annotated[Name | None, Query(description="only the studies of this sweep")]
@@ -47,7 +49,8 @@ ListCacheDep = Annotated[ListCache, Depends(get_list_cache)]
 SettingsDep = Annotated[ApiSettings, Depends(get_settings)]
 IdempotencyKey = Annotated[Text | None, Header(alias="Idempotency-Key", min_length=1, max_length=200,
                                                description="a client-chosen unique key: a retried POST "
-                                                           "with it returns the first attempt's study")]
+                                                           "with it returns the first attempt's study; "
+                                                           "the key with a different body is a 409")]
 NOT_FOUND = {404: {"model": Problem}}
 WRITE_ERRORS = {400: {"model": Problem}, 401: {"model": Problem}, 413: {"model": Problem},
                 422: {"model": Problem}}
@@ -98,6 +101,13 @@ def config_from_body(body, cell: dict[str, Any], track: dict[str, Any]) -> Study
                                      **track})
 
 
+def body_hash(body) -> str:
+    """SHA-256 of a request body as canonical JSON (sorted keys, defaults filled in): the same
+    request in another key order or spacing hashes the same."""
+    canonical = json.dumps(body.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()
+
+
 def get_or_404(store: Store, study_id: str) -> dict[str, Any]:
     try:
         return store.get_study(study_id)
@@ -121,14 +131,20 @@ def write_router(models: ApiModels) -> APIRouter:
                   responses=WRITE_ERRORS)
     StudyRequest, SweepRequest = models.StudyRequest, models.SweepRequest
 
-    @r.post("/studies", status_code=202, response_model=Queued)
+    @r.post("/studies", status_code=202, response_model=Queued, responses={409: {"model": Problem}})
     def create_study(body: StudyRequest, store: StoreDep, settings: SettingsDep,
                      idempotency_key: IdempotencyKey = None) -> Queued:
         """Validate and queue one tuning study; a ``mcatune worker`` runs it. Answers 202 {id, status}.
-        A retry with the same ``Idempotency-Key`` header answers the study the first attempt queued."""
+        A retry with the same ``Idempotency-Key`` header answers the study the first attempt queued;
+        the key with a different body (compared as canonical JSON) answers 409."""
         config = config_from_body(body, {}, track_fields(body, settings))
-        return Queued(id=store.create_study(config.store_fields(), config.as_dict(),
-                                            idempotency_key=idempotency_key))
+        try:
+            sid = store.create_study(config.store_fields(), config.as_dict(), idempotency_key=idempotency_key,
+                                     request_hash=body_hash(body))
+        except IdempotencyConflict as exc:
+            raise HTTPException(409, "Idempotency-Key: key reused with a different request (it queued "
+                                     f"study {exc.study_id})") from None
+        return Queued(id=sid)
 
     @r.post("/sweeps", status_code=202, response_model=SweepQueued)
     def create_sweep(body: SweepRequest, store: StoreDep, settings: SettingsDep) -> SweepQueued:
