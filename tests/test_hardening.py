@@ -590,3 +590,12 @@ def test_an_idempotency_key_reused_with_a_different_body_is_a_409(client):
     assert other.json()["message"] == ("Idempotency-Key: key reused with a different request (it queued "
                                        f"study {first.json()['id']})"), other.text
     assert client.get("/api/studies").json()["total"] == 1
+
+
+@pytest.mark.parametrize("cells, field", [({"mcas": ["ZyRo", "zyro"], "scales": [0.4]}, "mcas.1"),
+                                          ({"mcas": ["ZyRo"], "scales": [0.4, 0.4]}, "scales.1")])
+def test_a_sweep_refuses_duplicate_mcas_and_scales_like_duplicate_tracks(client, cells, field):
+    r = client.post("/api/sweeps", json={"preset": "AT2", "budget": 20, "seed": 1, **cells}, headers=AUTH)
+    assert r.status_code == 422, r.text
+    assert r.json()["message"].startswith(f"{field}: ") and "listed twice" in r.json()["message"], r.text
+    assert client.get("/api/studies").json()["total"] == 0
