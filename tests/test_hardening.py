@@ -599,3 +599,23 @@ def test_a_sweep_refuses_duplicate_mcas_and_scales_like_duplicate_tracks(client,
     assert r.status_code == 422, r.text
     assert r.json()["message"].startswith(f"{field}: ") and "listed twice" in r.json()["message"], r.text
     assert client.get("/api/studies").json()["total"] == 0
+
+
+@pytest.mark.parametrize("ride", ["../../etc/passwd.csv", "/etc/passwd.csv", "rides\\\\lab.csv", ".hidden.csv",
+                                  "a\\nb.csv", "lab ride.csv"])
+@pytest.mark.parametrize("path", ["/api/studies", "/api/sweeps"])
+def test_ride_names_that_look_like_paths_are_refused_naming_the_field(client, ride, path):
+    cells = {"mca": "ZyRo"} if path == "/api/studies" else {"mcas": ["ZyRo"], "scales": [0.4]}
+    rides = {"tracks": ["s-curve", ride], "tracks_csv": {ride: csv_text()}}
+    r = client.post(path, json={"preset": "AT2", "budget": 20, "seed": 1, **cells, **rides}, headers=AUTH)
+    assert r.status_code == 422, r.text
+    message = r.json()["message"]
+    assert message.startswith("body.tracks.1: a ride name uses letters, digits"), message
+    assert client.get("/api/studies").json()["total"] == 0
+
+
+def test_safe_ride_names_are_stored_and_exported_as_given(client):
+    rides = {"tracks": ["s-curve", "Lab_ride-2.v1.csv"], "tracks_csv": {"Lab_ride-2.v1.csv": csv_text()}}
+    r = client.post("/api/studies", json={**body(), **rides}, headers=AUTH)
+    assert r.status_code == 202, r.text
+    assert client.get(f"/api/studies/{r.json()['id']}").json()["config"]["tracks"] == rides["tracks"]

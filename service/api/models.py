@@ -11,19 +11,35 @@ No ``from __future__ import annotations`` here: the request models are classes l
 """
 
 import datetime as dt
+import re
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic_core import PydanticCustomError
 
 from mcas.tracks import track_names
 from service.api.settings import ApiSettings
-from studies.config import FiniteFloat, Name, RideSetFields, Scale, StudyCell, Text
+from studies.config import MAX_RIDES, FiniteFloat, Name, RideSetFields, Scale, StudyCell, Text, TrackCSV
 from studies.trials import RideResult, StoredTrial
 
 StudyStatus = Literal["queued", "running", "done", "failed", "cancelled"]
 TrackName = Literal[track_names()]  # type: ignore[valid-type]
 """Built-in tracks only: a track over the API is never a server file path (CSV is uploaded as text)."""
+RIDE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+"""A ride name over the API: a label (the server reads no files), shown in exports as ``ride.<name>.MF``
+and in file names, so letters, digits, ``_``, ``-`` and ``.`` only, not starting with ``.`` (no path,
+no separator, no space, no control character); at most 100 characters."""
+
+
+def _ride_name(name: str) -> str:
+    if not RIDE_NAME.fullmatch(name):
+        raise PydanticCustomError("ride_name", "a ride name uses letters, digits, '_', '-' and '.' (not "
+                                  "first), at most 100 characters; got {name}", {"name": repr(name)})
+    return name
+
+
+RideName = Annotated[Text, AfterValidator(_ride_name)]
 MAX_PARAMS = 64
 """At most this many entries in a params mapping (the largest MCA has < 40)."""
 
@@ -81,6 +97,11 @@ def build_models(settings: ApiSettings) -> ApiModels:
                                                           "s-curve); not with track_csv")
         track_csv: Text | None = Field(None, description=f"{csv_text}, stored with the study; not with "
                                                          "track")
+        tracks: Annotated[list[RideName], Field(max_length=MAX_RIDES)] = Field(
+            [], description=RideSetFields.model_fields["tracks"].description + "; a ride name is "
+            "letters, digits, '_', '-' and '.' (not first)")
+        tracks_csv: Annotated[dict[RideName, TrackCSV], Field(max_length=MAX_RIDES)] = Field(
+            {}, description=RideSetFields.model_fields["tracks_csv"].description)
 
     class StudyRequest(ApiStudy, StudyCell):
         """``POST /api/studies``: one tuning study, queued for a worker."""
