@@ -52,7 +52,7 @@ def test_mcas_have_schemas_presets_and_tuning_presets(client):
     zyro = mcas["ZyRo"]
     gamma = next(p for p in zyro["params"] if p["name"] == "gamma")
     assert gamma["default"] == 20.0 and gamma["unit"] == "1/s" and gamma["bounds"] == [0.01, 100.0]
-    assert gamma["limits"] == [0.0, None]  # +inf is null in JSON
+    assert gamma["limits"] == [0.0, 1e5]  # open upper end: 10^3 x the upper tuning bound (LIMIT_DECADES)
     assert {"default", "thesis"} <= set(zyro["presets"]) and "AT1" in zyro["tuning_presets"]
 
 

@@ -537,7 +537,8 @@ def _first(base: str, path: str, status: int, timeout_s: float = 10.0) -> httpx.
 def test_a_truncated_sqlite_file_put_back_is_served_again_without_a_restart(procs, tmp_path, db):
     base = serve(procs, tmp_path, db)
     for seed in range(5):
-        assert httpx.post(f"{base}/api/studies", json=body(seed=seed), headers=AUTH, timeout=10).status_code == 202
+        r = httpx.post(f"{base}/api/studies", json=body(seed=seed), headers=AUTH, timeout=10)
+        assert r.status_code == 202
     path = Path(db.removeprefix("sqlite:///"))
     saved = _checkpointed(path)
     os.truncate(path, 4096)
@@ -601,8 +602,8 @@ def test_a_sweep_refuses_duplicate_mcas_and_scales_like_duplicate_tracks(client,
     assert client.get("/api/studies").json()["total"] == 0
 
 
-@pytest.mark.parametrize("ride", ["../../etc/passwd.csv", "/etc/passwd.csv", "rides\\\\lab.csv", ".hidden.csv",
-                                  "a\\nb.csv", "lab ride.csv"])
+@pytest.mark.parametrize("ride", ["../../etc/passwd.csv", "/etc/passwd.csv", "rides\\\\lab.csv",
+                                  ".hidden.csv", "a\\nb.csv", "lab ride.csv"])
 @pytest.mark.parametrize("path", ["/api/studies", "/api/sweeps"])
 def test_ride_names_that_look_like_paths_are_refused_naming_the_field(client, ride, path):
     cells = {"mca": "ZyRo"} if path == "/api/studies" else {"mcas": ["ZyRo"], "scales": [0.4]}
@@ -619,3 +620,27 @@ def test_safe_ride_names_are_stored_and_exported_as_given(client):
     r = client.post("/api/studies", json={**body(), **rides}, headers=AUTH)
     assert r.status_code == 202, r.text
     assert client.get(f"/api/studies/{r.json()['id']}").json()["config"]["tracks"] == rides["tracks"]
+
+
+def test_every_parameter_of_every_mca_has_finite_limits_around_its_bounds():
+    from mcas.registry import MCAS
+
+    for spec in MCAS.values():
+        for entry in spec.schema():
+            if isinstance(entry["default"], bool):
+                continue
+            lo, hi = entry["limits"]
+            where = f"{spec.name}.{entry['name']}"
+            assert math.isfinite(lo) and math.isfinite(hi) and lo < hi, (where, lo, hi)
+            assert lo <= entry["bounds"][0] <= entry["bounds"][1] <= hi, (where, entry["bounds"], lo, hi)
+            assert lo <= entry["default"] <= hi, (where, entry["default"], lo, hi)
+
+
+@pytest.mark.parametrize("over, field", [
+    ({"space": {"q1": {"low": 1.0, "high": 1e308, "log": True}}}, "space.q1"),
+    ({"params": {"gamma": 1e308}}, "params.gamma"),
+    ({"params": {"r2": 1e12}}, "params.r2")])
+def test_a_range_or_held_value_beyond_the_limits_is_a_422_naming_it(client, over, field):
+    r = client.post("/api/studies", json={**body(), **over}, headers=AUTH)
+    assert r.status_code == 422, r.text
+    assert r.json()["message"].startswith(f"{field}: ") and "admissible range" in r.json()["message"], r.text

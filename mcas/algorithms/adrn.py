@@ -110,7 +110,8 @@ class ADRNParams:
     w8: float = param(46.45, "(m/s²)²", (1e-3, 10000.0), "weight of (p3 − p30)² (eq. 4.16)", log=True)
     tilt_rate_limit: float = param(OMEGA_TH, "rad/s", (0.01, 0.5),
                                    "LIM: tilt-coordination rate limit (default ω_th)")
-    tilt_angle_limit: float = param(TILT_MAX, "rad", (0.05, 1.2), "LIM: tilt angle limit (default 30°)")
+    tilt_angle_limit: float = param(TILT_MAX, "rad", (0.05, 1.2), "LIM: tilt angle limit (default 30°)",
+                                    limits=(0.0, math.pi / 2))
     p1_min: float = param(0.0, "-", (0.0, 1.0), "lower bound of p1")
     p1_max: float = param(1.5, "-", (1.0, 3.0), "upper bound of p1")
     p2_min: float = param(-1.0, "rad·s/m", (-3.0, -0.1), "lower bound of p2 (Reid-Nahon sign)",

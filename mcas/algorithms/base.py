@@ -23,18 +23,35 @@ from mcas.motion import MCAOutput, Target
 P = TypeVar("P")
 
 
+LIMIT_DECADES = 3.0
+"""Where an admissible range is open (the default upper end, or a given ``±inf``), it ends this many
+decades beyond the tuning bounds: at ±10^3 · max(|low|, |high|) of ``bounds``.  The MCAs' weights act
+only through their ratios and their break frequencies and gains through their products with the
+sample time, so three decades past the widest range the thesis or a preset searches is far outside
+any useful tuning, yet small enough that the Riccati, ZOH and QP computations stay finite; a value
+beyond it (``1e308``) is refused as input instead of overflowing in the first trial."""
+
+
+def closed_limits(limits: tuple[float, float], bounds: tuple[float, float]) -> tuple[float, float]:
+    """``limits`` with each infinite end replaced by the :data:`LIMIT_DECADES` end of ``bounds``."""
+    reach = 10.0 ** LIMIT_DECADES * max(abs(float(bounds[0])), abs(float(bounds[1])))
+    lo, hi = (float(v) for v in limits)
+    return (-reach if math.isinf(lo) else lo, reach if math.isinf(hi) else hi)
+
+
 def param(default: float, unit: str, bounds: tuple[float, float], doc: str, log: bool = False,
           limits: tuple[float, float] = (0.0, math.inf), integer: bool = False, tune: bool = True) -> Any:
     """A tunable MCA parameter: default, unit, tuning ``bounds``, meaning.
 
-    ``limits`` is the physically admissible range checked on every input
-    (default: non-negative); ``bounds`` is the default tuning search range.
-    ``integer``: only whole numbers are valid (horizons); ``tune=False`` keeps the
-    parameter out of generated search spaces (e.g. a sample time that must be a
-    multiple of the track's Ts).
+    ``limits`` is the admissible range checked on every input (held values, search ranges, presets):
+    default non-negative, each open end closed by :func:`closed_limits` (finite always; a physical
+    limit such as a tilt below 90° is given explicitly); ``bounds`` is the default tuning search
+    range.  ``integer``: only whole numbers are valid (horizons); ``tune=False`` keeps the parameter
+    out of generated search spaces (e.g. a sample time that must be a multiple of the track's Ts).
     """
     return field(default=default, metadata={"unit": unit, "bounds": bounds, "log": log, "doc": doc,
-                                            "limits": limits, "integer": integer, "tune": tune})
+                                            "limits": closed_limits(limits, bounds), "integer": integer,
+                                            "tune": tune})
 
 
 @dataclass(frozen=True)

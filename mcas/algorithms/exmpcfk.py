@@ -25,6 +25,7 @@ for a held input, so the track-grid samples are the exact model trajectory in be
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -71,7 +72,7 @@ class ExMPCFKParams:
                          "alpha limit pi*R = 9.51 m; thesis 10.86)")
     v_max: float = param(100.0, "m/s", (0.5, 100.0), "velocity limit |v_Sy|")
     a_max: float = param(14.0, "m/s^2", (0.5, 14.0), "acceleration limit |a_Sy|")
-    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|")
+    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|", limits=(0.0, math.pi / 2))
     omega_max: float = param(0.085, "rad/s", (0.01, 0.1047), "tilt-rate limit |omega_Sx|")
     omega_dot_max: float = param(0.19, "rad/s^2", (0.01, 0.2), "tilt-acceleration limit |omega_dot| "
                                  "(default 0.19 < the criterion 0.2; thesis 0.2)")

@@ -29,6 +29,7 @@ samples too.
 
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
 from functools import lru_cache
@@ -74,7 +75,7 @@ class MPCParams:
     r2: float = param(0.1, "-", (1e-4, 1e3), "weight of the increment of u2", log=True)
     S_max: float = param(9.0, "m", (0.5, 9.5), "position limit |S_y| (plant alpha limit pi*R = 9.51 m)")
     v_max: float = param(3.0, "m/s", (0.1, 100.0), "velocity limit |v_y|", log=True)
-    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|")
+    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|", limits=(0.0, math.pi / 2))
     omega_max: float = param(0.09, "rad/s", (0.01, 0.1047), "tilt-rate limit delta_S")
     omega_dot_max: float = param(0.19, "rad/s^2", (0.01, 0.2), "tilt-acceleration limit |c1 (u1 - omega)|")
     du1_max: float = param(1.0, "rad/s", (1e-3, 10.0), "increment limit of u1 per MPC step", log=True)

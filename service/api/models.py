@@ -287,7 +287,8 @@ class ParamSchema(BaseModel):
     unit: str
     bounds: list[float | None] = Field(description="default tuning range")
     log: bool
-    limits: list[float | None] = Field(description="admissible range; null = unbounded")
+    limits: list[float | None] = Field(description="admissible range, finite (an open end is 10^3 x the "
+                                                   "widest tuning bound); infinite only for true/false")
     doc: str
 
 
