@@ -82,7 +82,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
           f"(docs at /docs)", file=sys.stderr, flush=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level,
                 limit_concurrency=limits.limit_concurrency, access_log=args.access_log,
-                http=deadline_protocol(limits.request_timeout_s), timeout_keep_alive=5)
+                http=deadline_protocol(limits.request_timeout_s, limits.max_header_bytes),
+                timeout_keep_alive=5)
     return 0
 
 

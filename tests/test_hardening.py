@@ -644,3 +644,60 @@ def test_a_range_or_held_value_beyond_the_limits_is_a_422_naming_it(client, over
     r = client.post("/api/studies", json={**body(), **over}, headers=AUTH)
     assert r.status_code == 422, r.text
     assert r.json()["message"].startswith(f"{field}: ") and "admissible range" in r.json()["message"], r.text
+
+
+def _raw_request(port: int, head: bytes, body: bytes = b"") -> tuple[int, bytes]:
+    """Send ``head`` (and ``body``) on a fresh loopback connection; (status, answer) read until close
+    or 10 s (a server that stops reading mid-request closes; what it answered first is kept)."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=10)
+    try:
+        try:
+            s.sendall(head + body)
+        except (BrokenPipeError, ConnectionResetError):
+            pass
+        answer = b""
+        try:
+            while b"\r\n\r\n" not in answer:
+                chunk = s.recv(65536)
+                if not chunk:
+                    break
+                answer += chunk
+        except (ConnectionResetError, TimeoutError):
+            pass
+    finally:
+        s.close()
+    return (int(answer.split(b" ", 2)[1]) if answer.startswith(b"HTTP/1.1 ") else 0), answer
+
+
+def test_headers_over_the_limit_answer_431_from_the_server(procs, tmp_path, db):
+    base = serve(procs, tmp_path, db)
+    port = int(base.rsplit(":", 1)[1])
+    start = b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n"
+    status, answer = _raw_request(port, start + b"X-Big: " + b"a" * (8 << 20) + b"\r\n\r\n")
+    assert status == 431 and b"max_header_bytes" in answer, answer[:300]
+    many = b"".join(b"X-Many-%d: %s\r\n" % (i, b"b" * 200) for i in range(200))  # 40 KB in small headers
+    status, answer = _raw_request(port, start + many + b"\r\n")
+    assert status == 431, answer[:300]
+    status, answer = _raw_request(port, start + b"X-Fine: " + b"c" * 20_000 + b"\r\n\r\n")
+    assert status == 200, answer[:300]
+    csv = csv_text(8000).encode()  # a large body in the same packet as its small head is no header
+    post = (b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: "
+            b"application/json\r\nAuthorization: Bearer " + TOKEN.encode() + b"\r\n"
+            b"Content-Length: %d\r\n\r\n")
+    payload = b'{"mca": "ZyRo", "scale": 0.4, "track_csv": ' + json_text(csv) + b"}"
+    status, answer = _raw_request(port, post % len(payload), payload)
+    assert status == 200, answer[:300]
+    limits = httpx.get(f"{base}/api/health", timeout=10).json()["assumptions"]
+    assert any("32768 bytes (431 beyond; max_header_bytes)" in a for a in limits), limits
+
+
+def json_text(raw: bytes) -> bytes:
+    import json
+
+    return json.dumps(raw.decode()).encode()
+
+
+def test_headers_over_the_limit_answer_431_in_the_app(client):
+    r = client.get("/api/health", headers={"X-Big": "a" * 40_000})
+    assert r.status_code == 431 and "max_header_bytes" in r.json()["message"], r.text
+    assert client.get("/api/health", headers={"X-Fine": "a" * 20_000}).status_code == 200

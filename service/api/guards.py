@@ -6,6 +6,9 @@
 * Database faults (locked, down, corrupt, deleted: :func:`studies.store.is_unavailable`) answer
   503 with ``Retry-After`` instead of a 500; a real 500 answers ``Connection: close`` so the
   client does not reuse a connection the server is about to drop.
+* A request whose request line and headers exceed ``max_header_bytes`` is a 431, from the
+  server's protocol (:mod:`service.api.protocol`, before the head is buffered whole) and again in
+  the app (:class:`HeaderLimit`, whatever server runs it).
 * Every response carries ``Content-Security-Policy``, ``X-Frame-Options: DENY`` and
   ``X-Content-Type-Options: nosniff``; a request whose ``Host`` is not an allowed name is a 400
   (a DNS-rebinding page in the lab's browser then cannot read the open API).
@@ -63,6 +66,9 @@ class Limits:
     ``db_busy_timeout_s`` (5 s): how long a SQLite write of the API waits for the lock before
     answering 503.  ``response_timeout_s`` (30 s): a request whose answer has not begun by then
     gets 503 with ``Retry-After`` (an event stream begins at once and is not cut).
+    ``max_header_bytes`` (32 KiB, nginx's default of 4 × 8 KiB header buffers): the request line
+    and headers of one request together, counted as sent (``name: value`` and line ends); beyond
+    them 431 and the connection closes.
     ``allowed_hosts``: ``Host`` names accepted (``*`` accepts any).
     """
 
@@ -73,12 +79,14 @@ class Limits:
     retry_after_s: int = 5
     db_busy_timeout_s: float = 5.0
     response_timeout_s: float = 30.0
+    max_header_bytes: int = 32768
     allowed_hosts: tuple[str, ...] = LOOPBACK_HOSTS
 
     def __post_init__(self) -> None:
         if self.max_event_streams is None and isinstance(self.limit_concurrency, int):
             object.__setattr__(self, "max_event_streams", max(1, self.limit_concurrency // 2))
-        ints = ("limit_concurrency", "max_event_streams", "max_event_streams_per_client", "retry_after_s")
+        ints = ("limit_concurrency", "max_event_streams", "max_event_streams_per_client", "retry_after_s",
+                "max_header_bytes")
         for name in ints:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -123,6 +131,7 @@ class Limits:
             f"a locked or unreachable database answers 503 with Retry-After: {self.retry_after_s} "
             f"(SQLite writes wait {self.db_busy_timeout_s:g} s for the lock; db_busy_timeout_s)",
             f"a request not answered within {self.response_timeout_s:g} s gets 503 (response_timeout_s)",
+            f"request line and headers at most {self.max_header_bytes} bytes (431 beyond; max_header_bytes)",
             "Host header must be one of " + ", ".join(self.allowed_hosts) + " (allowed_hosts)",
         )
 
@@ -179,6 +188,32 @@ class SecurityHeaders:
             await send(message)
 
         await self.app(scope, receive, with_headers)
+
+
+def head_bytes(scope) -> int:
+    """The size of a request's head as sent: request line and ``name: value`` lines with their CRLFs."""
+    line = len(scope.get("raw_path") or scope["path"].encode()) + len(scope.get("query_string", b""))
+    return line + 16 + sum(len(k) + len(v) + 4 for k, v in scope.get("headers", ()))
+
+
+def header_too_large(limit: int) -> tuple[str, str]:
+    """(detail, message) of the 431 answer."""
+    return ("request header fields too large",
+            f"headers: the request line and headers exceed {limit} bytes (max_header_bytes)")
+
+
+class HeaderLimit:
+    """Pure ASGI middleware: 431 for a request whose head exceeds ``max_bytes`` (:func:`head_bytes`)."""
+
+    def __init__(self, app, max_bytes: int) -> None:
+        self.app, self.max_bytes = app, max_bytes
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] == "http" and head_bytes(scope) > self.max_bytes:
+            await problem(431, *header_too_large(self.max_bytes), headers={"Connection": "close"}
+                          )(scope, receive, send)
+            return
+        await self.app(scope, receive, send)
 
 
 class ResponseDeadline:
@@ -257,7 +292,8 @@ def _database_faults(app: FastAPI, limits: Limits) -> None:
 
 
 def install_guards(app: FastAPI, limits: Limits) -> None:
-    """Database faults as 503, 500 with ``Connection: close``, security headers, the Host check."""
+    """Database faults as 503, 500 with ``Connection: close``, security headers, the head limit, the
+    Host check."""
     app.state.limits = limits
     app.state.stream_slots = StreamSlots(limits)
     _database_faults(app, limits)
@@ -265,4 +301,5 @@ def install_guards(app: FastAPI, limits: Limits) -> None:
         app.add_middleware(TrustedHostMiddleware, allowed_hosts=list(limits.allowed_hosts))
     app.add_middleware(ResponseDeadline, timeout_s=limits.response_timeout_s,
                        retry_after_s=limits.retry_after_s)
+    app.add_middleware(HeaderLimit, max_bytes=limits.max_header_bytes)
     app.add_middleware(SecurityHeaders)

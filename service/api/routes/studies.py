@@ -160,12 +160,12 @@ def write_router(models: ApiModels) -> APIRouter:
         from mcas.registry import mca_names
 
         names = mca_names() if [m.lower() for m in body.mcas] == ["all"] else list(body.mcas)
-        refuse_repeats("mcas", [m.lower() for m in names], names)  # MCA names are case-insensitive
-        refuse_repeats("scales", body.scales, body.scales)
         if len(names) * len(body.scales) > settings.max_sweep_cells:
             raise InputProblem("mcas", f"{len(names)} MCAs x {len(body.scales)} scales = "
                                        f"{len(names) * len(body.scales)} studies exceed the limit of "
                                        f"{settings.max_sweep_cells}")
+        refuse_repeats("mcas", [m.lower() for m in names], names)  # MCA names are case-insensitive
+        refuse_repeats("scales", body.scales, body.scales)
         sweep_id, track = str(uuid.uuid4()), track_fields(body, settings)
         configs = []
         for i, m in enumerate(names):
