@@ -32,6 +32,42 @@ def _store(args: argparse.Namespace, create: bool = True):
         raise InputError(f"--db: {exc}") from None
 
 
+WORKER_WAIT_DB_S = 60.0
+"""How long ``mcatune worker`` waits for a database that is not there yet (``--wait-db``)."""
+WAIT_POLL_S = 0.5
+
+
+def _may_appear(url: str | None) -> bool:
+    """Whether a database that cannot be opened may still appear: a SQLite file not created yet, or
+    a database server not answering yet (a file that is not a database never becomes one)."""
+    from studies.store import database_url, sqlite_file
+
+    path = sqlite_file(database_url(url))
+    return path is None or not path.exists()
+
+
+def _store_when_ready(args: argparse.Namespace):
+    """The worker's store, once its database exists and answers: a worker started together with
+    ``mcatune serve`` (systemd, a container) waits for the server to create and migrate it, at most
+    ``--wait-db`` seconds, saying so once."""
+    from studies.store import database_url
+
+    deadline = time.monotonic() + args.wait_db
+    said = False
+    while True:
+        try:
+            return _store(args, create=False)  # a worker never starts an empty database of its own
+        except InputError as exc:
+            if not _may_appear(args.db) or time.monotonic() >= deadline:
+                raise
+            if not said:
+                print(f"mcatune: worker: waiting up to {args.wait_db:g} s for the study database "
+                      f"{display_url(database_url(args.db))} ({str(exc).split(': ')[-1]}; --wait-db)",
+                      file=sys.stderr, flush=True)
+                said = True
+            time.sleep(WAIT_POLL_S)
+
+
 def _backend(args: argparse.Namespace):
     from tuner.backends import make_backend
 
@@ -468,7 +504,9 @@ def cmd_worker(args: argparse.Namespace) -> int:
     """Take queued studies by lease and run them until the queue is empty (--once) or forever."""
     from studies.runner import DEFAULT_LEASE_TTL_S, run_study, worker_id
 
-    store = _store(args, create=False)  # a worker never starts an empty database of its own
+    if not 0 <= args.wait_db < float("inf"):
+        raise InputError(f"--wait-db: must be a finite number of seconds >= 0, got {args.wait_db}")
+    store = _store_when_ready(args)
     owner = args.name or worker_id()
     done = 0
     print(f"mcatune: worker {owner} takes queued studies from {store.url} ({args.backend} backend"
@@ -592,6 +630,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     wk.add_argument("--poll", type=float, default=2.0, help="seconds between queue polls (default 2)")
     wk.add_argument("--lease-ttl", type=float, default=None, help="lease time-to-live in s (default 120)")
     wk.add_argument("--name", default=None, help="worker name (default host:pid)")
+    wk.add_argument("--wait-db", type=float, default=WORKER_WAIT_DB_S, metavar="S",
+                    help="wait up to S seconds for a database not created (or a server not answering) "
+                         "yet, e.g. when started together with 'mcatune serve' "
+                         f"(default {WORKER_WAIT_DB_S:g})")
     _exec_args(wk, default_backend="sequential")
     _db_arg(wk)
     wk.set_defaults(func=cmd_worker)

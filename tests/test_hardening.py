@@ -126,7 +126,7 @@ def test_deleted_sqlite_file_is_detected_and_never_recreated(client, db, tmp_pat
     assert client.get(f"/api/studies/{sid}").status_code in (200, 503)
     assert not path.exists()
     # a worker on that path refuses to start an empty database of its own
-    assert main(["worker", "--once", "--db", db]) == 2
+    assert main(["worker", "--once", "--wait-db", "0", "--db", db]) == 2
     assert not path.exists()
 
 
@@ -701,3 +701,37 @@ def test_headers_over_the_limit_answer_431_in_the_app(client):
     r = client.get("/api/health", headers={"X-Big": "a" * 40_000})
     assert r.status_code == 431 and "max_header_bytes" in r.json()["message"], r.text
     assert client.get("/api/health", headers={"X-Fine": "a" * 20_000}).status_code == 200
+
+
+def _worker(tmp_path: Path, db: str, *extra: str) -> subprocess.Popen:
+    env = _env()
+    env.pop("MCATUNE_DB", None)
+    return subprocess.Popen([os.sys.executable, "-m", "service.cli", "worker", "--once", "--db", db, *extra],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_a_worker_started_before_its_database_waits_for_it(tmp_path):
+    db = f"sqlite:///{tmp_path / 'later.db'}"
+    worker = _worker(tmp_path, db)
+    try:
+        first = worker.stderr.readline()  # the worker has looked for the file (and, before, given up)
+        Store(db).close()  # what `mcatune serve` does first: create and migrate
+        out, err = worker.communicate(timeout=120)
+    finally:
+        worker.kill()
+    assert worker.returncode == 0, first + err
+    assert "waiting up to 60 s for the study database" in first and "; --wait-db)" in first, first
+    assert "the queue is empty" in err, err
+
+
+def test_a_worker_waits_a_bounded_time_then_exits_2(tmp_path):
+    db = f"sqlite:///{tmp_path / 'never.db'}"
+    t0 = time.monotonic()
+    worker = _worker(tmp_path, db, "--wait-db", "1")
+    try:
+        out, err = worker.communicate(timeout=120)
+    finally:
+        worker.kill()
+    assert worker.returncode == 2 and time.monotonic() - t0 < 60, err
+    assert err.strip().splitlines()[-1].startswith("mcatune: error: --db: ") and "no such file" in err, err
+    assert not (tmp_path / "never.db").exists()
