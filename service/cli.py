@@ -16,7 +16,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
 from service import formatting
-from service.cli_common import InputError, Interrupted, dump_json
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -32,6 +32,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if len(names) > 1 and (args.plot or args.export or args.params):
         raise InputError("--plot, --export and --params need a single --mca")
     rides, not_run = [], {}
+    announce_compile()
     for name in names:
         try:
             rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,

@@ -2,9 +2,31 @@
 
 from __future__ import annotations
 
+import sys
+
 from service.encoding import dump_json
 
-__all__ = ["InputError", "Interrupted", "dump_json"]
+__all__ = ["InputError", "Interrupted", "announce_compile", "dump_json"]
+
+COMPILE_NOTICE = ("mcatune: compiling numerical kernels (once per install; about 15-30 s on 2 cores, "
+                  "later runs load them from numba's cache; `python -m tuner.warm` compiles them ahead) ...")
+"""Said on stderr before the first ride of a fresh install, which sits silent while numba compiles."""
+
+EVERY_RIDE_KERNELS = ("mcas.plant", "criteria")
+"""The modules whose kernels every scored ride calls (the plant's and the criteria's): when they are not
+cached, this is the first ride since the install (or since the cache was cleared)."""
+
+
+def announce_compile() -> bool:
+    """Print :data:`COMPILE_NOTICE` when the kernels every ride needs are not in numba's disk cache."""
+    import criteria.kernels  # noqa: F401 - registers the criteria's kernels
+    import mcas.plant.robocoaster  # noqa: F401 - and the plant's
+    from mcas.kernels import uncached_kernels
+
+    if not uncached_kernels(EVERY_RIDE_KERNELS):
+        return False
+    print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+    return True
 
 
 class InputError(ValueError):

@@ -16,7 +16,7 @@ import time
 from typing import Any
 
 from service import formatting, outcome
-from service.cli_common import InputError, Interrupted, dump_json
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json
 from studies.schema import PENALTY_COLUMNS
 from studies.store import display_url
 
@@ -107,6 +107,7 @@ def _run(store, study_id: str, args: argparse.Namespace, backend, desc: str) -> 
     from studies.runner import run_study
 
     study = store.get_study(study_id)
+    announce_compile()
     bar, progress = _progress_bar(args, study["budget"], desc)
     if bar is not None:
         bar.update(study["n_trials"])

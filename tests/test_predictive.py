@@ -91,6 +91,8 @@ def test_exmpcfk_run_equals_step(s_curve):
 
 
 def test_exmpcfk_explicit_equals_online_along_a_trajectory(s_curve):
+    for module in ("ppopt", "cvxopt"):  # the [explicit] extra, not part of [test]
+        pytest.importorskip(module, reason="the explicit exMPCFK controller needs pip install '.[explicit]'")
     p = fk.ExMPCFKParams(N=2)
     target = scale(s_curve, 0.4)
     online = fk.run(target, p)

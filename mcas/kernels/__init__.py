@@ -22,6 +22,31 @@ def compiled(fn: Callable) -> Callable:
     kernel is then compiled in memory by each process (slower start, same code).
     """
     try:
-        return numba.njit(cache=True)(fn)
+        kernel = numba.njit(cache=True)(fn)
     except RuntimeError:
         return numba.njit(fn)
+    KERNELS.append(kernel)
+    return kernel
+
+
+KERNELS: list[Callable] = []
+"""Every disk-cached kernel of the modules imported so far (:func:`compiled` registers it)."""
+
+
+def uncached_kernels(modules: tuple[str, ...] = ("",)) -> int:
+    """How many of :data:`KERNELS` (those defined in a module whose name starts with one of
+    ``modules``) have no fresh machine code on disk, i.e. will compile on their first call (numba's
+    cache index is absent, of another numba version, or older than the source).
+
+    Reads numba's cache index the way numba does on a first call (``IndexDataCacheFile._load_index``,
+    a private API); a numba whose internals differ counts every kernel as cached, so the only effect
+    of a mismatch is a missing notice.
+    """
+    missing = 0
+    for kernel in (k for k in KERNELS if k.py_func.__module__.startswith(modules)):
+        try:
+            fresh = bool(kernel._cache._cache_file._load_index())
+        except Exception:  # noqa: BLE001 - another numba version's internals: say nothing
+            fresh = True
+        missing += not fresh
+    return missing
