@@ -35,9 +35,14 @@ def start_point_lines(start: dict[str, Any] | None, best: dict[str, Any], mca: s
                     f"penalties of eq. 5.18 and {why}; preset 'default' tunes for MF first"]
 
 
+def db_option(db: str) -> str:
+    """`` --db URL`` for a command line, empty for the default database."""
+    return "" if db == "sqlite:///mcatune.db" else f" --db {db}"
+
+
 def next_steps(study: dict[str, Any], db: str) -> list[str]:
     """The closing lines: where the study is stored and the commands that go on from it."""
-    db_arg = "" if db == "sqlite:///mcatune.db" else f" --db {db}"
+    db_arg = db_option(db)
     table = "" if study.get("scale") is not None else " (studies at a fixed k only; this preset tunes k)"
     return [f"Stored: study {study['id']} in {db}",
             "Next:",

@@ -146,6 +146,7 @@ def ride_rows(best: dict[str, Any]) -> list[dict[str, Any]]:
 def ride_set_payload(info: dict[str, Any], wall: float | None, db: str) -> dict[str, Any]:
     """``tune --tracks --json``: the best aggregate, MF per ride, and ``params``/``tracks`` at the top
     (the file goes back into ``simulate --params FILE --tracks ...``)."""
+    from studies.bounds import bound_hits
     from studies.config import Study
 
     study, best, ride = info["study"], info["best"], info["ride"]
@@ -159,7 +160,7 @@ def ride_set_payload(info: dict[str, Any], wall: float | None, db: str) -> dict[
             "study_id": study["id"], "status": study["status"],
             "best": {"number": best["number"], "params": best["params"], "cost": best["cost"],
                      "MF": best["MF"], "G": [best["G1"], best["G2"], best["G3"], best["G4"]],
-                     "feasible": best["feasible"]},
+                     "feasible": best["feasible"], "at_bounds": bound_hits(study["config"], best["params"])},
             "rides": rides, "worst_MF": min(ok) if ok else None,
             "rides_at_MF_ge_14": sum(mf >= 14 for mf in ok), "params": dataclasses.asdict(params),
             "evaluations": study["n_trials"], "budget": study["budget"], "sampler": study["sampler"],
@@ -192,10 +193,9 @@ def report_ride_set(info: dict[str, Any], args: argparse.Namespace, wall: float 
     print(formatting.table(("track", "MF", "G1..G4", "cost", "k_S", "k_a"),
                            [(r["track"], r["MF"], "".join(map(str, r["G"])), f"{r['cost']:.4g}",
                              f"{r['k_S']:.3f}", f"{r['k_a']:.3f}") for r in d["rides"]]))
-    print("Best parameters:")
-    width = max(len(n) for n in d["best"]["params"])
-    for n, v in d["best"]["params"].items():
-        print(f"  {n:<{width}} = {v:.6g}")
+    from service.studies_cmd import print_best_params
+
+    print_best_params(d["best"]["params"], d["best"]["at_bounds"], info["study"], db)
     print()
     print("\n".join(outcome.next_steps(info["study"], db)))
 

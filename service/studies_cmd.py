@@ -17,6 +17,7 @@ from typing import Any
 
 from service import formatting, outcome
 from service.cli_common import InputError, Interrupted, announce_compile, dump_json
+from studies.bounds import bound_hits, bound_lines
 from studies.schema import PENALTY_COLUMNS
 from studies.store import display_url
 
@@ -72,7 +73,8 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
         except ValueError as exc:
             raise InputError(f"--params: {exc}") from None
     params.update(_name_values(getattr(args, "param", None) or [], "--param"))
-    fields = {"mca": mca, "budget": args.budget, "preset": args.preset, "scale": scale, "track": args.track,
+    fields = {"space": _space_ranges(getattr(args, "space", None) or [], mca, args.preset),
+              "mca": mca, "budget": args.budget, "preset": args.preset, "scale": scale, "track": args.track,
               "plant": getattr(args, "plant", None), "params": params, "sampler": args.sampler,
               "sampler_options": _name_values(args.sampler_option or [], "--sampler-option"),
               "seed": args.seed, "sweep_id": sweep_id,
@@ -85,6 +87,31 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
             del fields["track"]
         fields.update(ride_set_fields(args))
     return Study.from_mapping(fields)
+
+
+def _space_ranges(items: list[str], mca: str, preset: str) -> dict[str, dict[str, Any]]:
+    """Repeatable ``--space NAME=LO:HI[:log|:lin]``: search-range overrides (the study's ``space``); the
+    scaling defaults to the preset's own for that parameter (log for ZyRo's q1 ...), else linear."""
+    from tuner.presets import load_tuning_preset
+
+    try:
+        own = {p.name: p.log for p in load_tuning_preset(mca, preset).space.params}
+    except ValueError:
+        own = {}  # an unknown MCA or preset: the study's own check names it
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        parts = text.split(":")
+        if not sep or not name.strip() or len(parts) not in (2, 3) or parts[2:] not in ([], ["log"], ["lin"]):
+            raise InputError(f"--space: expected NAME=LO:HI or NAME=LO:HI:log|lin, got {item!r}")
+        try:
+            low, high = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise InputError(f"--space: {name.strip()}: LO and HI must be numbers, got {text!r}") from None
+        name = name.strip()
+        out[name] = {"low": low, "high": high,
+                     "log": parts[2] == "log" if len(parts) == 3 else own.get(name, False)}
+    return out
 
 
 def _name_values(items: list[str], flag: str) -> dict[str, Any]:
@@ -177,6 +204,7 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
     study, best, ride = info["study"], info["best"], info["ride"]
     options = study["config"].get("sampler_options") or {}
     k_S1 = ride["report"].get("k_S1") if ride else (best["k_S"] / study["scale"] if study["scale"] else None)
+    hits = bound_hits(study["config"], best["params"])
     if args.json:
         payload: dict[str, Any] = dict(ride["report"]) if ride else {}
         payload.update({"mca": study["mca"], "scale": ride["k"] if ride else study["scale"],
@@ -186,7 +214,8 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
                                  "feasible": best["feasible"], "k_S": best["k_S"], "k_S1": k_S1,
                                  "k_a": best["k_a"],
                                  "e_f_sh": best["e_f_sh"],
-                                 "penalties": {n: best[n] for n in PENALTY_COLUMNS}},
+                                 "penalties": {n: best[n] for n in PENALTY_COLUMNS},
+                                 "at_bounds": hits},
                         "evaluations": study["n_trials"], "budget": study["budget"], "wall_s": wall,
                         "sampler": study["sampler"], "sampler_options": options, "seed": study["seed"],
                         "preset": study["preset"], "held_params": study["config"].get("params") or {},
@@ -209,14 +238,32 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
         print(f"\nbest trial #{best['number']}: cost F = {best['cost']:.6g}, MF = {best['MF']}, "
               f"k_S = {best['k_S']:.4f}" + ("" if k_S1 is None else f" (k_S1 = {k_S1:.4f})")
               + f", k_a = {best['k_a']:.4f}, e*_f,sh = {best['e_f_sh']:.4f}")
-        width = max(len(n) for n in best["params"])
-        print("Best parameters:")
-        for n, v in best["params"].items():
-            print(f"  {n:<{width}} = {v:.6g}")
+        print_best_params(best["params"], hits, study, display_url(store.url))
         for line in outcome.start_point_lines(store.trial(sid, 0), best, study["mca"], study["preset"]):
             print(line)
         print()
         print("\n".join(outcome.next_steps(study, display_url(store.url))))
+
+
+def print_best_params(params: dict[str, Any], hits: list[dict[str, Any]], study: dict[str, Any],
+                      db: str) -> None:
+    """The best trial's searched values, each on a search bound marked, then the ``tune`` that widens them."""
+    width = max(len(n) for n in params)
+    side = {h["name"]: h["bound"] for h in hits}
+    print("Best parameters:")
+    for n, v in params.items():
+        mark = f"{v:<12.6g} <- on the {side[n]} search bound" if n in side else f"{v:.6g}"
+        print(f"  {n:<{width}} = {mark}")
+    config = study["config"]
+    kept = "".join(f" --space {n}={r['low']:.4g}:{r['high']:.4g}"
+                   for n, r in (config.get("space") or {}).items() if n not in side)
+    again = (f"mcatune tune --mca {study['mca']} --preset {study['preset']} --budget {study['budget']}"
+             + (f" --tracks {','.join(config['tracks'])}" if config.get("tracks") else "")
+             + (f" --scale {study['scale']:g}" if study.get("scale") is not None and not config.get("tracks")
+                else "")
+             + outcome.db_option(db) + kept)
+    for line in bound_lines(hits, len(params), again):
+        print(line)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -523,6 +570,9 @@ def _study_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sampler-option", action="append", default=None, metavar="NAME=VALUE",
                    help="a sampler setting, repeatable, e.g. local_search_prob=0.05 for mvmo-sh; VALUE "
                         "is JSON or a plain string; an unknown NAME lists the valid ones")
+    p.add_argument("--space", action="append", default=None, metavar="NAME=LO:HI",
+                   help="search range of one parameter (or k), repeatable, e.g. q1=1.99:1990; replaces the "
+                        "preset's range, keeps its log/linear scaling (append :log or :lin to choose)")
     p.add_argument("--seed", type=int, default=None, help="random seed (default: fresh)")
     p.add_argument("--batch-size", type=int, default=None, help="evaluations per batch/checkpoint "
                                                                 "(default: the worker count)")

@@ -46,3 +46,68 @@ def test_simulate_says_it_compiles_only_when_the_kernels_are_not_cached(capsys, 
     assert code == 0 and seen == [EVERY_RIDE_KERNELS]
     assert (COMPILE_NOTICE in err) is said
     assert ("compiling numerical kernels (once per install" in err) is said
+
+
+# -- bound hits ----------------------------------------------------------------------------------------
+def test_bound_hits_by_unit_coordinate_in_log_and_linear_space():
+    from tuner.space import Param, SearchSpace
+
+    space = SearchSpace((Param("q1", 10.0, 1000.0, log=True), Param("k", 0.4, 1.0), Param("c", 1.0, 3.0)))
+    # q1 = 10 * 1000**0.0009: unit coordinate 0.00045 on the log axis (but 0.9 % of the linear range)
+    hits = space.bound_hits({"q1": 10.0 * 100.0 ** 0.0009, "k": 1.0 - 0.0005, "c": 2.0, "other": 5.0})
+    assert [(p.name, side) for p, side in hits] == [("q1", "low"), ("k", "high")]
+    assert space.bound_hits({"q1": 10.0 * 100.0 ** 0.002, "k": 0.4 + 0.6 * 0.002, "c": 1.0}) == (
+        (space.params[2], "low"),)
+
+
+def test_widened_ranges_reach_a_decade_or_a_width_further_within_the_limits():
+    from studies.bounds import widened
+    from tuner.space import Param
+
+    q1 = Param("q1", 19.9, 1990.0, log=True)
+    assert widened(q1, "low", (0.0, float("inf"))) == pytest.approx((1.99, 1990))
+    assert widened(Param("g", 1.0, 100.0, log=True), "high", (0.0, 500.0)) == (1.0, 500.0)
+    assert widened(Param("k", 0.4, 1.0), "high", (0.0, 1.5)) == (0.4, 1.5)
+    assert widened(Param("k", 0.4, 0.5), "high", (0.0, 1.5)) == pytest.approx((0.4, 0.6))
+    assert widened(Param("k", 0.4, 1.5), "high", (0.0, 1.5)) is None          # at the admissible limit
+    assert widened(Param("x", 0.0, 2.0), "low", (0.0, 5.0)) is None
+
+
+def test_tune_flags_the_bound_hits_in_text_json_and_the_api(capsys, tmp_path):
+    """k confined to [0.4, 0.5] while the optimum wants k_S near 1: the best k sits on the high bound."""
+    db = f"sqlite:///{tmp_path / 'b.db'}"
+    argv = ["tune", "--mca", "zyro", "--preset", "AT1", "--budget", "60", "--seed", "0", "--backend",
+            "sequential", "--space", "k=0.4:0.5", "--db", db, "--no-progress"]
+    code, out, _ = run_cli(capsys, *argv, "--json")
+    assert code == 0
+    import json
+
+    d = json.loads(out)
+    hit = next(h for h in d["best"]["at_bounds"] if h["name"] == "k")
+    assert hit["bound"] == "high" and hit["value"] == pytest.approx(0.5, abs=1e-4)
+    assert hit["widen"] == pytest.approx([0.4, 0.6]) and hit["space"] == "k=0.4:0.6" and not hit["at_limit"]
+    code, text, _ = run_cli(capsys, "studies", "show", d["study_id"], "--db", db)
+    assert code == 0
+    k_line = next(line for line in text.splitlines() if line.startswith("  k "))
+    assert "<- on the high search bound" in k_line
+    widen = next(line for line in text.splitlines() if "widen them:" in line)
+    assert "mcatune tune --mca ZyRo --preset AT1 --budget 60" in widen and "--space k=0.4:0.6" in widen
+    assert f"bound hits: {len(d['best']['at_bounds'])} of 7 searched parameters" in text
+
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from service.api import ApiSettings, create_app
+
+    with TestClient(create_app(ApiSettings(db_url=db, token="bound-hits-token-0123456789"))) as client:
+        api = client.get(f"/api/studies/{d['study_id']}").json()
+    assert api["best"]["at_bounds"] == d["best"]["at_bounds"]
+
+
+@pytest.mark.parametrize("value, message", [("k", "expected NAME=LO:HI"), ("k=a:1", "must be numbers"),
+                                            ("k=0.4:1:cubic", "expected NAME=LO:HI"),
+                                            ("nope=1:2", "space.nope")])
+def test_bad_space_option_exits_2_naming_it(capsys, tmp_path, value, message):
+    code, _, err = run_cli(capsys, "tune", "--mca", "zyro", "--preset", "AT1", "--budget", "4",
+                           "--space", value, "--db", f"sqlite:///{tmp_path / 'x.db'}")
+    assert code == 2 and message in err

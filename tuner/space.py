@@ -23,6 +23,12 @@ UNIT_TOLERANCE = 1e-9
 """How far outside [0, 1] a unit coordinate may stray (round-off) before it is an error."""
 
 
+BOUND_TOLERANCE = 1e-3
+"""A value is *on a bound* when its unit coordinate is within this of 0 or 1 (0.1 % of the range; of
+the log range for a log variable): MVMO's boundary snap puts a variable exactly there, so a best
+trial resting on one says the optimum may lie outside the range (mcatune decision)."""
+
+
 class SearchSpaceError(ValueError):
     """Invalid parameter definition or parameter values; the message names the parameter."""
 
@@ -135,6 +141,25 @@ class SearchSpace:
         lo, hi, is_log, _ = self._bounds()
         X = np.where(is_log, np.log(np.where(is_log, X, 1.0)), X)
         return np.clip((X - lo) / (hi - lo), 0.0, 1.0)
+
+    def bound_hits(self, values: Mapping[str, Any],
+                   tol: float = BOUND_TOLERANCE) -> tuple[tuple[Param, str], ...]:
+        """(parameter, ``"low"`` or ``"high"``) of each value of ``values`` (others ignored) whose unit
+        coordinate is within ``tol`` of 0 or 1 (:data:`BOUND_TOLERANCE`); values outside the range count
+        as on the nearer bound."""
+        hits = []
+        for p in self.params:
+            v = values.get(p.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                continue
+            a, b = p._span
+            x = ((math.log(v) if v > 0 else -math.inf) if p.log else float(v)) - a
+            x /= b - a
+            if x <= tol:
+                hits.append((p, "low"))
+            elif x >= 1.0 - tol:
+                hits.append((p, "high"))
+        return tuple(hits)
 
     def _check_unit(self, x: Any) -> np.ndarray:
         x = np.asarray(x, dtype=float)

@@ -108,6 +108,22 @@ class SweepQueued(BaseModel):
     status: Literal["queued"] = "queued"
 
 
+class BoundHit(BaseModel):
+    """A searched parameter of the best trial on a bound of its search range (``studies.bounds``)."""
+
+    name: str
+    bound: Literal["low", "high"]
+    value: float
+    low: float
+    high: float
+    log: bool
+    widen: list[float] | None = Field(description="[low, high] one decade (log) or one range width "
+                                                  "(linear) past the bound, within the admissible limits; "
+                                                  "null at the limit. POST it as space.<name>")
+    space: str | None = Field(description="the same as `mcatune tune --space` value, NAME=LO:HI")
+    at_limit: bool = Field(description="the bound is the parameter's admissible limit: cannot widen")
+
+
 class Best(BaseModel):
     number: int | None
     cost: float | None
@@ -116,6 +132,9 @@ class Best(BaseModel):
     params: dict[str, Any] | None = None
     rides: list[RideResult] | None = Field(None, description="a ride-set study's best trial per ride "
                                            "(GET /api/studies/{id} only; null for one track)")
+    at_bounds: list[BoundHit] | None = Field(None, description="searched parameters of the best trial on a "
+                                             "search bound, with the widened range (GET /api/studies/{id} "
+                                             "only; [] when none)")
 
 
 class Job(BaseModel):

@@ -12,13 +12,14 @@ TERMINAL = ("done", "failed", "cancelled")
 
 
 def _summary_fields(row: dict[str, Any], best_params: dict[str, Any] | None,
-                    best_rides: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+                    best_rides: list[dict[str, Any]] | None = None,
+                    at_bounds: list[dict[str, Any]] | None = None) -> dict[str, Any]:
     out = {k: row[k] for k in SUMMARY_KEYS if k in row}
     out["batch_size"] = row.get("batch_size") or None  # 0: the worker has not chosen one yet
     out["progress"] = row["n_trials"] / row["budget"] if row["budget"] else 0.0
     out["best"] = None if row["best_number"] is None else Best(
         number=row["best_number"], cost=row["best_cost"], MF=row["best_MF"], k_S=row["best_k_S"],
-        params=best_params, rides=best_rides)
+        params=best_params, rides=best_rides, at_bounds=at_bounds)
     return out
 
 
@@ -29,9 +30,18 @@ def study_summary(row: dict[str, Any], best_params: dict[str, Any] | None = None
 
 def study_detail(row: dict[str, Any], best_params: dict[str, Any] | None,
                  best_rides: list[dict[str, Any]] | None = None) -> StudyDetail:
-    """A study row with its job, config and best trial (parameters, and a ride set's per-ride results)."""
+    """A study row with its job, config and best trial (parameters, a ride set's per-ride results and
+    the parameters on a search bound, ``studies.bounds``)."""
     job = row.get("job")
-    return StudyDetail(**_summary_fields(row, best_params, best_rides), config=row["config"],
+    at_bounds = None
+    if best_params:
+        from studies.bounds import bound_hits
+
+        try:
+            at_bounds = bound_hits(row["config"], best_params)
+        except ValueError:  # a configuration this version no longer accepts: no bound report
+            at_bounds = None
+    return StudyDetail(**_summary_fields(row, best_params, best_rides, at_bounds), config=row["config"],
                        job=None if job is None else Job(**{k: job.get(k) for k in Job.model_fields}))
 
 
