@@ -249,10 +249,12 @@ def print_best_params(params: dict[str, Any], hits: list[dict[str, Any]], study:
                       db: str) -> None:
     """The best trial's searched values, each on a search bound marked, then the ``tune`` that widens them."""
     width = max(len(n) for n in params)
-    side = {h["name"]: h["bound"] for h in hits}
+    side = {h["name"]: h for h in hits}
     print("Best parameters:")
     for n, v in params.items():
-        mark = f"{v:<12.6g} <- on the {side[n]} search bound" if n in side else f"{v:.6g}"
+        h = side.get(n)
+        mark = (f"{v:<12.6g} <- on the {h['bound']} bound of [{h['low']:.4g}, {h['high']:.4g}] "
+                f"({h['source']})" if h else f"{v:.6g}")
         print(f"  {n:<{width}} = {mark}")
     config = study["config"]
     kept = "".join(f" --space {n}={r['low']:.4g}:{r['high']:.4g}"

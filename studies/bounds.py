@@ -12,7 +12,7 @@ gets none.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from typing import Any
 
 from tuner.cost import SCALE_PARAM
@@ -46,22 +46,40 @@ def space_option(name: str, rng: tuple[float, float]) -> str:
     return f"{name}={rng[0]:.4g}:{rng[1]:.4g}"
 
 
+def range_sources(mca: str, preset: str, overridden: Collection[str] = ()) -> dict[str, str]:
+    """Where each search range of a tuning preset comes from: the preset's ``source`` (a thesis table,
+    e.g. Tab. 5.13 AT1, or the mcatune default), with the range the thesis prints when the preset maps
+    it to another normalisation; ``--space`` for the ``overridden`` names."""
+    from tuner.presets import load_tuning_preset
+
+    p = load_tuning_preset(mca, preset)
+    printed = dict(p.thesis_ranges)
+    out = {}
+    for param in p.space.params:
+        extra = (f", printed [{printed[param.name][0]:g}, {printed[param.name][1]:g}] in the thesis's "
+                 "normalisation" if param.name in printed else "")
+        out[param.name] = f"{p.source or f'preset {p.name}'}{extra}"
+    return {**out, **{name: "--space (the study's own range)" for name in overridden}}
+
+
 def bound_hits(config: Mapping[str, Any], params: Mapping[str, Any],
                tol: float = BOUND_TOLERANCE) -> list[dict[str, Any]]:
-    """One {name, bound, value, low, high, log, widen, space, at_limit} per searched parameter of
-    ``params`` (a trial's values) on a bound of the search range of the study ``config``."""
+    """One {name, bound, value, low, high, log, source, widen, space, at_limit} per searched parameter
+    of ``params`` (a trial's values) on a bound of the search range of the study ``config``."""
     from studies.config import Study
 
     study = Study.from_mapping(dict(config))
     space = study.problem().space
     limits = _limits(study.mca)
+    hits = space.bound_hits(params, tol)
+    sources = range_sources(study.mca, study.preset, set(study.space)) if hits else {}
     out = []
-    for p, side in space.bound_hits(params, tol):
+    for p, side in hits:
         rng = widened(p, side, limits.get(p.name, (-math.inf, math.inf)))
         out.append({"name": p.name, "bound": side, "value": float(params[p.name]), "low": p.low,
-                    "high": p.high, "log": p.log, "widen": None if rng is None else list(rng),
-                    "space": None if rng is None else space_option(p.name, rng),
-                    "at_limit": rng is None})
+                    "high": p.high, "log": p.log, "source": sources.get(p.name, ""),
+                    "widen": None if rng is None else list(rng),
+                    "space": None if rng is None else space_option(p.name, rng), "at_limit": rng is None})
     return out
 
 
@@ -70,9 +88,9 @@ def bound_lines(hits: list[dict[str, Any]], n_searched: int, command: str = "mca
     ``--space`` options that widen it."""
     if not hits:
         return []
-    names = ", ".join(f"{h['name']} = {h['value']:.4g} ({h['bound']} bound)" for h in hits)
-    lines = [f"bound hits: {len(hits)} of {n_searched} searched parameters on a search bound: {names}; "
-             "the optimum may lie outside the range (another seed may end on the same corner)"]
+    names = ", ".join(h["name"] for h in hits)
+    lines = [f"bound hits: {len(hits)} of {n_searched} searched parameters on a search bound ({names}): "
+             "the optimum may lie outside the ranges, and another seed may end on the same corner"]
     widen = [h["space"] for h in hits if h["space"]]
     if widen:
         lines.append(f"  widen them: {command} " + " ".join(f"--space {w}" for w in widen))

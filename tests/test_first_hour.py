@@ -86,6 +86,7 @@ def test_tune_flags_the_bound_hits_in_text_json_and_the_api(capsys, tmp_path):
     hit = next(h for h in d["best"]["at_bounds"] if h["name"] == "k")
     assert hit["bound"] == "high" and hit["value"] == pytest.approx(0.5, abs=1e-4)
     assert hit["widen"] == pytest.approx([0.4, 0.6]) and hit["space"] == "k=0.4:0.6" and not hit["at_limit"]
+    assert hit["source"] == "--space (the study's own range)"
     code, text, _ = run_cli(capsys, "studies", "show", d["study_id"], "--db", db)
     assert code == 0
     k_line = next(line for line in text.splitlines() if line.startswith("  k "))
@@ -102,6 +103,19 @@ def test_tune_flags_the_bound_hits_in_text_json_and_the_api(capsys, tmp_path):
     with TestClient(create_app(ApiSettings(db_url=db, token="bound-hits-token-0123456789"))) as client:
         api = client.get(f"/api/studies/{d['study_id']}").json()
     assert api["best"]["at_bounds"] == d["best"]["at_bounds"]
+
+
+def test_the_presets_ranges_say_where_they_come_from():
+    from studies.bounds import range_sources
+
+    at1 = range_sources("zyro", "AT1")
+    assert at1["q1"] == "Tab. 5.13 AT1, printed [0.001, 0.1] in the thesis's normalisation"
+    assert at1["k"] == "Tab. 5.13 AT1"
+    assert set(range_sources("clrn", "AT2").values()) <= {"Tab. C.1 AT2"} | {
+        v for v in range_sources("clrn", "AT2").values() if v.startswith("Tab. C.1 AT2, printed")}
+    default = range_sources("zyro", "default", {"q2"})
+    assert default["q1"].startswith("mcatune default (2 decades around the tuned default")
+    assert default["q2"] == "--space (the study's own range)"
 
 
 @pytest.mark.parametrize("value, message", [("k", "expected NAME=LO:HI"), ("k=a:1", "must be numbers"),

@@ -124,7 +124,8 @@ def default_preset(spec: MCASpec, scale: float = DEFAULT_PRESET_SCALE,
         mca=spec.name, name="default", space=SearchSpace(tuple(params)), criteria="default",
         weights=DEFAULT_PRESET_WEIGHTS, scale=float(scale), description=f"{spec.name}: generated default "
         f"preset (schema ranges, {decades:g} decades around the defaults, k = {scale:g})",
-        source="generated from the MCA parameter schema (SPEC §6)",
+        source=f"mcatune default ({decades:g} decades around the tuned default; linear ones: the schema's "
+               "tuning bounds)",
         assumptions=(f"preset {spec.name}/default: generated; log parameters in {decades:g} decades around "
                      "the defaults, others in the schema bounds; weights = ZyRo AT2 (Tab. 5.13) plus the "
                      "MF-first term w_MF = 1000 and the violation term w_violation = 100; k fixed at "
@@ -155,7 +156,7 @@ def frontier_preset(spec: MCASpec, k_range: tuple[float, float] = FRONTIER_K) ->
         mca=spec.name, name="frontier", space=SearchSpace(params), criteria="default",
         weights=FRONTIER_WEIGHTS, scale=None,
         description=f"{spec.name}: largest k_S with MF >= 14 (k in [{k_range[0]:g}, {k_range[1]:g}])",
-        source="generated: default search space + outer scale k (mcatune frontier)",
+        source=f"mcatune frontier (the default ranges; k in [{k_range[0]:g}, {k_range[1]:g}])",
         assumptions=(f"preset {spec.name}/frontier: default search space plus k in [{k_range[0]:g}, "
                      f"{k_range[1]:g}]; cost = 1000*max(0, 14 - MF) + 100*(1 - k_S) + the thesis's "
                      "penalties (w_sc = 0); criteria profile 'default'",))

@@ -117,6 +117,8 @@ class BoundHit(BaseModel):
     low: float
     high: float
     log: bool
+    source: str = Field(description="where the range comes from: a thesis table (e.g. Tab. 5.13 AT1, with "
+                                    "the range it prints), the mcatune default, or the study's space")
     widen: list[float] | None = Field(description="[low, high] one decade (log) or one range width "
                                                   "(linear) past the bound, within the admissible limits; "
                                                   "null at the limit. POST it as space.<name>")
