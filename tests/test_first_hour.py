@@ -90,7 +90,7 @@ def test_tune_flags_the_bound_hits_in_text_json_and_the_api(capsys, tmp_path):
     code, text, _ = run_cli(capsys, "studies", "show", d["study_id"], "--db", db)
     assert code == 0
     k_line = next(line for line in text.splitlines() if line.startswith("  k "))
-    assert "<- on the high search bound" in k_line
+    assert "<- on the high bound of [0.4, 0.5] (--space (the study's own range))" in k_line
     widen = next(line for line in text.splitlines() if "widen them:" in line)
     assert "mcatune tune --mca ZyRo --preset AT1 --budget 60" in widen and "--space k=0.4:0.6" in widen
     assert f"bound hits: {len(d['best']['at_bounds'])} of 7 searched parameters" in text
