@@ -49,18 +49,32 @@ def mf_grid(t: dict[str, Any]) -> str:
                 mf += f" ({ref[tscales.index(k)]})"
             cells.append(mf)
         rows.append((mca, *cells))
+    free = k_free_section(t)
     if not rows:
         others = [tr for tr in t.get("tracks", []) if tr != t.get("track")]
         return (f"no finished studies with a fixed scale factor on {t.get('track', 's-curve')} (a preset "
                 "that tunes k, such as ZyRo AT1, fills no cell): 'mcatune tune --mca zyro --scale 0.4 "
                 "--budget 300' or 'mcatune sweep' fills one"
                 + "".join(f"\n  fixed-k studies on another track: mcatune table --track {tr}"
-                          for tr in others))
+                          for tr in others) + free)
     on = (f"the ride set {t['track']} (worst-ride MF)" if t.get("ride_set") else t.get("track", "s-curve"))
     head = (f"Best MF per MCA x outer scale factor k on {on}, @ k_S1 = k_S/k"
             + (" (thesis Tab. 5.11 manual values in brackets)" if on_thesis_ride else ""))
     return (head + "\n"
-            + table(("MCA", *[f"k={k}" for k in scales]), rows))
+            + table(("MCA", *[f"k={k}" for k in scales]), rows) + free)
+
+
+def k_free_section(t: dict[str, Any]) -> str:
+    """The table's studies without a fixed-k column (``k_free``): k tuned or several fixed k."""
+    free = t.get("k_free") or []
+    if not free:
+        return ""
+    body = [(c["mca"], c["preset"],
+             "free (tuned)" if c["k"] == "free" else ",".join(f"{s:g}" for s in c["scales"]),
+             c["MF"], "-" if c["k_S"] is None else f"{c['k_S']:.3f}", f"{c['n_trials']}/{c['budget']}",
+             c["status"], c["study_id"][:8]) for c in free]
+    return ("\n\nStudies with k free or at several k (no fixed-k column; best per MCA and preset):\n"
+            + table(("MCA", "preset", "k", "MF", "k_S", "trials", "status", "study"), body))
 
 
 def ride_report(ride: Any) -> str:

@@ -40,12 +40,27 @@ def db_option(db: str) -> str:
     return "" if db == "sqlite:///mcatune.db" else f" --db {db}"
 
 
+DASHBOARD_URL = "http://127.0.0.1:8000/dashboard"
+"""Where ``mcatune serve`` shows the dashboard by default (its --host/--port, ``DashboardSettings.path``)."""
+
+
 def next_steps(study: dict[str, Any], db: str) -> list[str]:
-    """The closing lines: where the study is stored and the commands that go on from it."""
+    """The closing lines: where the study is stored and the commands that go on from it, each leading to
+    this study: its page on the dashboard, and the row of ``mcatune table`` that shows it (a study with
+    k tuned or at several k has no fixed-k cell: the table lists it below the grid)."""
+    from studies.kind import study_kind
+
     db_arg = db_option(db)
-    table = "" if study.get("scale") is not None else " (studies at a fixed k only; this preset tunes k)"
+    kind = study_kind(study)
+    track = study.get("track") or "s-curve"
+    on = "" if track == "s-curve" else f" --track {track}"
+    where = {"fixed": f"is in its cell at k = {study.get('scale'):g}" if study.get("scale") else "",
+             "free": "is listed under 'Studies with k free or at several k' (it tunes k: no fixed-k cell)",
+             "several": "is listed under 'Studies with k free or at several k' (scored at k = "
+                        + ", ".join(f"{s:g}" for s in kind["scales"]) + ")"}[kind["k"]]
     return [f"Stored: study {study['id']} in {db}",
             "Next:",
             f"  mcatune studies show {study['id'][:8]}{db_arg}  -- configuration, best trial, criteria",
-            f"  mcatune table{db_arg}  -- best MF per MCA x scale factor{table}",
-            f"  mcatune serve{db_arg}  -- dashboard at http://127.0.0.1:8000/"]
+            f"  mcatune table{on}{db_arg}  -- best MF per MCA x scale factor; this study {where}",
+            f"  mcatune serve{db_arg}  -- then open {DASHBOARD_URL}/study.html?id={study['id']} (this study; "
+            f"the overview at {DASHBOARD_URL}/)"]

@@ -371,13 +371,17 @@ def cmd_studies_list(args: argparse.Namespace) -> int:
     if args.json:
         print(dump_json([_study_json(r) for r in rows]))
         return 0
-    header = ("id", "status", "mca", "preset", "scale", "sampler", "trials", "best MF", "best cost",
-              "created")
-    body = [(r["id"][:8], r["status"], r["mca"], r["preset"],
-             "free" if r["scale"] is None else f"{r['scale']:g}",
-             r["sampler"], f"{r['n_trials']}/{r['budget']}", "-" if r["best_MF"] is None else r["best_MF"],
-             "-" if r["best_cost"] is None else f"{r['best_cost']:.4g}", str(r["created_at"])[:19])
-            for r in rows]
+    from studies.kind import kind_label, study_kind
+
+    header = ("id", "status", "mca", "preset", "k", "rides", "track", "sampler", "trials", "best MF",
+              "best cost", "created")
+    body = []
+    for r in rows:
+        rides, k = kind_label(study_kind(r), r["scale"])
+        track = r["track"] if len(r["track"]) <= 24 else r["track"][:21] + "..."
+        body.append((r["id"][:8], r["status"], r["mca"], r["preset"], k, rides, track, r["sampler"],
+                     f"{r['n_trials']}/{r['budget']}", "-" if r["best_MF"] is None else r["best_MF"],
+                     "-" if r["best_cost"] is None else f"{r['best_cost']:.4g}", str(r["created_at"])[:19]))
     print(formatting.table(header, body) if body else "no studies")
     return 0
 

@@ -59,7 +59,12 @@ QUICK_CHECK_EVERY_S = 30.0
 client make the server read the whole file on every request)."""
 SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key"))
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
-SUMMARY_SELECT = select(*SUMMARY_COLUMNS)
+KIND_COLUMNS = (study.c.config["scales"].label("config_scales"),
+                study.c.config["track_csv"].label("config_track_csv"),
+                study.c.config["tracks_csv"].label("config_tracks_csv"))
+"""The few configuration fields that tell a list row's kind of study apart (``studies.kind``), read in SQL
+so a list never loads the configurations."""
+SUMMARY_SELECT = select(*SUMMARY_COLUMNS, *KIND_COLUMNS)
 STUDY_COUNT = select(func.count()).select_from(study)
 """Built once: constructing a select of 20 columns costs more than SQLite running it."""
 WRITE_OPTION = "mcatune_write"

@@ -125,3 +125,72 @@ def test_bad_space_option_exits_2_naming_it(capsys, tmp_path, value, message):
     code, _, err = run_cli(capsys, "tune", "--mca", "zyro", "--preset", "AT1", "--budget", "4",
                            "--space", value, "--db", f"sqlite:///{tmp_path / 'x.db'}")
     assert code == 2 and message in err
+
+
+# -- next steps, the k-free section, kinds of study -------------------------------------------------
+def _tune(capsys, db, *argv):
+    code, out, err = run_cli(capsys, "tune", "--budget", "4", "--seed", "0", "--backend", "sequential",
+                             "--no-progress", "--db", db, *argv)
+    assert code == 0, err
+    return out
+
+
+def _study_id(out: str) -> str:
+    return next(line.split()[1] for line in out.splitlines() if line.startswith("study "))
+
+
+def test_the_main_jobs_next_steps_lead_to_its_page_and_its_row_of_the_table(capsys, tmp_path):
+    import json
+
+    db = f"sqlite:///{tmp_path / 'n.db'}"
+    out = _tune(capsys, db, "--mca", "zyro", "--preset", "AT1")
+    sid = _study_id(out)
+    nxt = out[out.index("Next:"):]
+    assert f"http://127.0.0.1:8000/dashboard/study.html?id={sid}" in nxt
+    assert "this preset tunes k" not in nxt and "is listed under 'Studies with k free or at several k'" in nxt
+    code, table, _ = run_cli(capsys, "table", "--db", db)
+    assert code == 0
+    section = table[table.index("Studies with k free or at several k"):]
+    row = next(line for line in section.splitlines() if sid[:8] in line)
+    assert row.split()[:4] == ["ZyRo", "AT1", "free", "(tuned)"]
+    code, js, _ = run_cli(capsys, "table", "--json", "--db", db)
+    (free,) = json.loads(js)["k_free"]
+    assert free["study_id"] == sid and free["k"] == "free" and free["MF"] is not None
+
+
+def test_list_api_and_hints_tell_ride_sets_csv_rides_and_multi_scale_studies_apart(capsys, tmp_path):
+    import json
+    import math
+
+    db = f"sqlite:///{tmp_path / 'k.db'}"
+    csv = tmp_path / "ride.csv"
+    csv.write_text("t[s],f_y[m/s^2],omega_x[rad/s]\n"
+                   + "".join(f"{i * 0.0125:.4f},{math.sin(i / 40):.6f},0\n" for i in range(800)))
+    multi = _tune(capsys, db, "--mca", "clrn", "--tracks", "s-curve,corner", "--scales", "0.4,0.6")
+    assert "tunes k" not in multi and "(scored at k = 0.4, 0.6)" in multi
+    assert "mcatune table --track s-curve,corner" in multi
+    _tune(capsys, db, "--mca", "clrn", "--track", str(csv), "--scale", "0.5")
+    _tune(capsys, db, "--mca", "clrn", "--tracks", f"s-curve,{csv}", "--scale", "0.5")
+    _tune(capsys, db, "--mca", "zyro", "--preset", "AT1")
+    code, out, _ = run_cli(capsys, "studies", "list", "--db", db)
+    rows = [line.split() for line in out.splitlines()[2:]]
+    assert [r[4:7] for r in rows] == [["0.4,0.6", "ride", "set"], ["0.5", "CSV", "ride"],
+                                      ["0.5", "ride", "set"], ["free", "built-in", "s-curve"]]
+    assert "ride set of 2 (CSV)" in out.splitlines()[4] and "ride set of 2 " in out.splitlines()[2]
+
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from service.api import ApiSettings, create_app
+
+    with TestClient(create_app(ApiSettings(db_url=db, token="kinds-of-study-token-0123"))) as client:
+        listed = client.get("/api/studies").json()["studies"]
+        detail = client.get(f"/api/studies/{listed[0]['id']}").json()
+    kinds = [(s["kind"]["rides"], s["kind"]["k"], s["kind"]["csv_rides"]) for s in listed]
+    assert kinds == [("ride-set", "several", False), ("csv", "fixed", True), ("ride-set", "fixed", True),
+                     ("track", "free", False)]
+    assert listed[0]["kind"]["scales"] == [0.4, 0.6] and listed[0]["kind"]["n_rides"] == 2
+    assert detail["kind"] == listed[0]["kind"]                      # from the config, as from the list row
+    code, js, _ = run_cli(capsys, "table", "--track", "s-curve,corner", "--json", "--db", db)
+    (free,) = json.loads(js)["k_free"]
+    assert free["k"] == "several" and free["scales"] == [0.4, 0.6]

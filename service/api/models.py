@@ -147,6 +147,18 @@ class Job(BaseModel):
     attempts: int | None
 
 
+class StudyKind(BaseModel):
+    """What kind of study (``studies.kind``): its rides and its outer scale k."""
+
+    rides: Literal["track", "csv", "ride-set"] = Field(description="one built-in ride, one CSV ride or a "
+                                                                   "ride set")
+    n_rides: int
+    csv_rides: bool = Field(description="a CSV ride among its rides")
+    k: Literal["fixed", "free", "several"] = Field(description="a fixed k (the table's cell), k tuned, or "
+                                                               "every ride at several fixed k (scales)")
+    scales: list[float]
+
+
 class StudySummary(BaseModel):
     id: str
     name: str
@@ -155,6 +167,7 @@ class StudySummary(BaseModel):
     preset: str
     scale: float | None
     track: str
+    kind: StudyKind
     sampler: str
     seed: int | None
     budget: int

@@ -14,7 +14,10 @@ TERMINAL = ("done", "failed", "cancelled")
 def _summary_fields(row: dict[str, Any], best_params: dict[str, Any] | None,
                     best_rides: list[dict[str, Any]] | None = None,
                     at_bounds: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    from studies.kind import study_kind
+
     out = {k: row[k] for k in SUMMARY_KEYS if k in row}
+    out["kind"] = study_kind(row)
     out["batch_size"] = row.get("batch_size") or None  # 0: the worker has not chosen one yet
     out["progress"] = row["n_trials"] / row["budget"] if row["budget"] else 0.0
     out["best"] = None if row["best_number"] is None else Best(

@@ -45,6 +45,19 @@ export function fmt(x, digits = 4) {
 export const shortId = (id) => (id ? id.slice(0, 8) : "");
 export const scaleLabel = (k) => (k === null || k === undefined ? "free" : Number(k).toFixed(2));
 
+/** A study's outer scale as the API's `kind` says it (studies.kind): "0.40", "free" or "0.4,0.6". */
+export function kLabel(s) {
+  if (s.kind?.k === "several") return s.kind.scales.map((k) => String(k)).join(",");
+  return scaleLabel(s.scale);
+}
+
+/** A study's rides (studies.kind): "built-in", "CSV ride", "ride set of 3 (CSV)". */
+export function ridesLabel(kind) {
+  if (!kind) return "";
+  if (kind.rides === "ride-set") return `ride set of ${kind.n_rides}${kind.csv_rides ? " (CSV)" : ""}`;
+  return kind.rides === "csv" ? "CSV ride" : "built-in";
+}
+
 export function showError(target, err) {
   target.replaceChildren(el("p", { class: "error", role: "alert", text: String(err.message || err) }));
 }

@@ -2,7 +2,7 @@
 // submits a study (POST /api/studies with the bearer token kept in sessionStorage).
 
 import { getJSON, listStudies, postJSON, token } from "./api.js";
-import { el, fmt, levelOf, markNav, meta, renderAssumptions, scaleLabel, shortId, showError } from "./common.js";
+import { el, fmt, kLabel, levelOf, markNav, meta, renderAssumptions, ridesLabel, shortId, showError } from "./common.js";
 import { LiveJobs } from "./live.js";
 
 const $ = (x) => document.getElementById(x);
@@ -174,14 +174,15 @@ function upsert(s) {
   const best = merged.best || {};
   const lvl = levelOf(best.MF ?? null, levels);
   const pct = merged.budget ? Math.round((100 * merged.n_trials) / merged.budget) : 0;
-  const label = `${merged.mca} k=${scaleLabel(merged.scale)}`;
+  const label = `${merged.mca} k=${kLabel(merged)}`;
   // the action cell is rebuilt only when the status changes: progress snapshots arrive twice a
   // second, and a button replaced between mouse-down and mouse-up never receives the click
   const action = known && known.summary.status === merged.status ? known.action
     : el("td", {}, actionCell(merged, label));
   tr.replaceChildren(
     el("td", {}, el("a", { href: `study.html?id=${encodeURIComponent(s.id)}` }, shortId(s.id))),
-    el("td", {}, merged.mca), el("td", { class: "num" }, scaleLabel(merged.scale)), el("td", {}, merged.preset),
+    el("td", {}, merged.mca), el("td", { class: "num" }, kLabel(merged)),
+    el("td", { title: merged.track ?? "" }, ridesLabel(merged.kind)), el("td", {}, merged.preset),
     el("td", {}, merged.sampler),
     el("td", {}, el("span", { class: `status st-${merged.status}`, dataset: { status: merged.status } }, merged.status)),
     el("td", {}, el("progress", { max: merged.budget, value: merged.n_trials, "aria-label": `${label} progress` })),
@@ -202,7 +203,7 @@ function render() {
     $("jobs").replaceChildren(el("p", { class: "empty-note" }, "No studies."));
     return;
   }
-  const head = el("tr", {}, ["study", "MCA", "k", "preset", "sampler", "status", "progress", "evaluations",
+  const head = el("tr", {}, ["study", "MCA", "k", "rides", "preset", "sampler", "status", "progress", "evaluations",
     "best MF", "best cost", ""].map((h) => el("th", { scope: "col" }, h)));
   $("jobs").replaceChildren(el("table", { class: "data", id: "jobs-table" }, el("thead", {}, head),
     el("tbody", {}, list.map((s) => rows.get(s.id).tr))));

@@ -2,7 +2,7 @@
 // MF level (Tab. 5.10), the thesis's manual values as a comparison layer, and live jobs.
 
 import { getJSON, listStudies } from "./api.js";
-import { el, fmt, levelOf, markNav, meta, renderAssumptions, scaleLabel, shortId, showError } from "./common.js";
+import { el, fmt, kLabel, levelOf, markNav, meta, renderAssumptions, ridesLabel, shortId, showError } from "./common.js";
 import { LiveJobs } from "./live.js";
 
 const grid = document.getElementById("grid");
@@ -62,8 +62,31 @@ function cell(table, mca, key, r, c, withThesis) {
     delta > 0 ? `+${delta}` : String(delta)), live));
 }
 
+function renderFree(table) {
+  const box = document.getElementById("k-free");
+  const free = table.k_free || [];
+  if (!free.length) {
+    box.replaceChildren(el("p", { class: "empty-note" }, `None on ${table.track}.`));
+    return;
+  }
+  const head = el("tr", {}, ["MCA", "preset", "k", "MF", "k_S", "evaluations", "status", "study"]
+    .map((h) => el("th", { scope: "col" }, h)));
+  const body = free.map((c) => {
+    const lvl = levelOf(c.MF, levels);
+    return el("tr", { dataset: { studyId: c.study_id } }, el("td", {}, c.mca), el("td", {}, c.preset),
+      el("td", {}, c.k === "free" ? "free (tuned)" : c.scales.join(", ")),
+      el("td", { class: "num" }, el("span", { class: `swatch ${lvl.cls}` }, String(c.MF))),
+      el("td", { class: "num" }, fmt(c.k_S, 3)), el("td", { class: "num" }, `${c.n_trials}/${c.budget}`),
+      el("td", {}, c.status),
+      el("td", {}, el("a", { href: `study.html?id=${encodeURIComponent(c.study_id)}` }, shortId(c.study_id))));
+  });
+  box.replaceChildren(el("table", { class: "data", id: "k-free-table" }, el("thead", {}, head),
+    el("tbody", {}, body)));
+}
+
 function renderGrid(table) {
   lastTable = table;
+  renderFree(table);
   const withThesis = thesisToggle.checked;
   const thesisKeys = (table.thesis?.scales || []).map((k) => Number(k).toFixed(2));
   const keys = [...new Set([...table.scales, ...(withThesis ? thesisKeys : [])])].sort((a, b) => a - b);
@@ -132,16 +155,18 @@ function renderJob(s) {
   let row = jobRows.get(s.id);
   const known = row?.dataset;
   const mca = s.mca ?? known?.mca ?? "";
-  const scale = s.scale !== undefined ? scaleLabel(s.scale) : known?.scale ?? "";
+  const scale = s.scale !== undefined ? kLabel(s) : known?.scale ?? "";
+  const rides = s.kind ? ridesLabel(s.kind) : known?.rides ?? "";
   const content = [
     el("a", { href: `study.html?id=${encodeURIComponent(s.id)}` }, `${mca} k=${scale}`),
+    el("span", { class: "rides", title: s.track ?? "" }, rides),
     el("span", { class: `status st-${s.status}`, dataset: { status: s.status } }, s.status),
     el("progress", { max: s.budget, value: s.n_trials, "aria-label": `${mca} k=${scale} progress` }),
     el("span", { class: "num" }, `${s.n_trials}/${s.budget} (${pct}%)`),
     el("span", {}, `best MF ${bestMF ?? "–"}`),
   ];
   if (!row) {
-    row = el("li", { class: "job", dataset: { studyId: s.id, mca, scale } });
+    row = el("li", { class: "job", dataset: { studyId: s.id, mca, scale, rides } });
     jobRows.set(s.id, row);
   }
   row.replaceChildren(...content);
