@@ -21,7 +21,7 @@ from service.cli_common import InputError, Interrupted, announce_compile, dump_j
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from mcas.registry import mca_names
-    from service.simulation import score_ride
+    from service.simulation import other_scale_rule, score_ride
 
     if args.preset and args.params:
         raise InputError("--preset and --params are mutually exclusive")
@@ -36,7 +36,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     for name in names:
         try:
             rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,
-                                    track=args.track, plant=args.plant, profile=args.criteria))
+                                    track=args.track, plant=args.plant, profile=args.criteria,
+                                    scale_criterion=args.scale_criterion))
         except ValueError as exc:
             if len(names) == 1:
                 raise
@@ -52,14 +53,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.export:
         from mcas.plant.rsi_export import write_rsi_csv
         write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
+    others = [other_scale_rule(r, args.criteria) for r in rides]
     if args.json:
-        payload = [r.as_dict() for r in rides] + [{"mca": m, "scale": args.scale, "error": e}
-                                                  for m, e in not_run.items()]
+        payload = [{**r.as_dict(), "scale_criterion": args.scale_criterion, "other_scale_criterion": o}
+                   for r, o in zip(rides, others, strict=True)]
+        payload += [{"mca": m, "scale": args.scale, "error": e} for m, e in not_run.items()]
         print(dump_json(payload if len(names) > 1 else payload[0]))
     elif len(names) == 1:
-        print(formatting.ride_report(rides[0]))
+        print(formatting.ride_report(rides[0], others[0]))
     else:
-        print(formatting.comparison_table(rides))
+        print(formatting.comparison_table(rides, others))
         for name, error in not_run.items():
             print(f"not run: {name}: {error}")
         n = len({a for r in rides for a in r.as_dict()["assumptions"]})
@@ -104,6 +107,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plant", default=None, metavar="FILE", help="plant profile YAML "
                                                                    "(default: packaged Robocoaster)")
     sim.add_argument("--criteria", default="default", help="criteria profile (default: Tab. 5.9)")
+    sim.add_argument("--scale-criterion", default="k_S1", choices=("k_S1", "k_S"),
+                     help="what C4* judges: k_S1 = k_S/k in [0.9, 1], as mcatune table and every fixed-k "
+                          "study (default), or k_S in [k_S_min, k_S_max] (Tab. 5.9); the output gives the "
+                          "MF under the other one too")
     sim.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     sim.add_argument("--plot", default=None, metavar="OUT.png", help="write the Fig. 5.15 panels")
     sim.add_argument("--export", default=None, metavar="OUT.csv", help="write the EE trajectory at the "

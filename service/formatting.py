@@ -77,11 +77,24 @@ def k_free_section(t: dict[str, Any]) -> str:
             + table(("MCA", "preset", "k", "MF", "k_S", "trials", "status", "study"), body))
 
 
-def ride_report(ride: Any) -> str:
-    """Criteria table of one ride plus the indices and the assumptions in force."""
+def scale_rule_line(ride: Any, other: dict[str, Any]) -> str:
+    """Which scale criterion C4* judged, and the MF under the other one (``other_scale_rule``)."""
+    prof = ride.report.profile
+    used, lo, hi = prof.scale_bounds()
+    rule = {"k_S1": "k_S1 = k_S/k", "k_S": "k_S = k*k_S1"}
+    why = ("as mcatune table and every fixed-k study" if used == "k_S1" else "Tab. 5.9's range")
+    return (f"C4* judged on {rule[used]} in [{lo:g}, {hi:g}] ({why}); on {rule[other['scale_criterion']]} "
+            f"(--scale-criterion {other['scale_criterion']}) MF would be {other['MF']}")
+
+
+def ride_report(ride: Any, other: dict[str, Any] | None = None) -> str:
+    """Criteria table of one ride plus the indices and the assumptions in force; with ``other`` (the MF
+    under the other scale criterion) the line that labels both."""
     d = ride.as_dict()
     out = [f"{ride.spec.name} on {ride.track.name}, k = {ride.k:g}, preset {ride.preset}", "",
            report_bits(d, ride.spec.name)]
+    if other is not None:
+        out.append(scale_rule_line(ride, other))
     pi, gc, ngc = d["performance_indicator"], d["good_criterion"], d["normalized_good_criterion"]
     out += ["", "Indices:",
             f"  k_S = {d['k_S']:.4f}  k_S1 = {d['k_S1']:.4f}  k_a = {d['k_a']:.4f}",
@@ -95,16 +108,19 @@ def ride_report(ride: Any) -> str:
     return "\n".join(out)
 
 
-def comparison_table(rides: Sequence[Any]) -> str:
-    """One row per MCA: MF, bits, λ1&, λ2&, k_S, k_a, e*_f,sh, runtime."""
-    header = ("MCA", "MF", "level", *B11_COLUMNS[:-1], "lambda1&", "lambda2&", "k_S value", "k_a value",
-              "e_f_sh", "ms")
+def comparison_table(rides: Sequence[Any], others: Sequence[dict[str, Any]] | None = None) -> str:
+    """One row per MCA: MF (and, with ``others``, the MF under the other scale criterion), bits, λ1&, λ2&,
+    k_S, k_a, e*_f,sh, runtime."""
+    other_name = others[0]["scale_criterion"] if others else None
+    header = ("MCA", "MF", *((f"MF on {other_name}",) if others else ()), "level", *B11_COLUMNS[:-1],
+              "lambda1&", "lambda2&", "k_S value", "k_a value", "e_f_sh", "ms")
     rows = []
-    for r in rides:
+    for i, r in enumerate(rides):
         d = r.as_dict()
         row = d["table_row"]
         ngc = d["normalized_good_criterion"]
-        rows.append((r.spec.name, d["MF"], d["level"], *(row[c] for c in B11_COLUMNS[:-1]),
+        rows.append((r.spec.name, d["MF"], *((others[i]["MF"],) if others else ()), d["level"],
+                     *(row[c] for c in B11_COLUMNS[:-1]),
                      f"{ngc['lambda1']:.3g}", f"{ngc['lambda2']:.3g}", f"{d['k_S']:.3f}",
                      f"{d['k_a']:.3f}", f"{d['e_f_sh']:.3f}", f"{d['runtime_s'] * 1e3:.1f}"))
     return table(header, rows)

@@ -11,6 +11,7 @@ import yaml
 from pydantic import ConfigDict, TypeAdapter, ValidationError
 
 import criteria
+from criteria.profile import SCALE_CRITERIA
 from mcas.algorithms.base import MCASpec, make_params
 from mcas.errors import FieldError, names
 from mcas.plant.profile import PlantProfile, load_plant_profile
@@ -19,8 +20,10 @@ from mcas.tracks import get_track
 from mcas.tracks.track import Track
 from studies.config import Scale, field_errors
 from studies.replay import ScoredRide, score
+from tuner.cost import FIXED_K_SCALE_CRITERION, study_profile
 
-__all__ = ["ScoredRide", "check_scale", "load_params_file", "read_params_file", "score_ride"]
+__all__ = ["ScoredRide", "check_scale", "load_params_file", "other_scale_rule", "read_params_file",
+           "score_ride"]
 
 SCALE = TypeAdapter(Scale, config=ConfigDict(strict=True))
 """The outer scale factor k as every face checks it (``studies.config.Scale``: 0 < k <= 1.5)."""
@@ -70,8 +73,15 @@ def parameter_preset(spec: MCASpec, name: str) -> Any:
 
 def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = None,
                params_file: str | None = None, track: str | Track = "s-curve",
-               plant: PlantProfile | str | None = None, profile: str = "default") -> ScoredRide:
-    """Resolve every input by name (errors name the field), simulate and evaluate once."""
+               plant: PlantProfile | str | None = None, profile: str = "default",
+               scale_criterion: str = FIXED_K_SCALE_CRITERION) -> ScoredRide:
+    """Resolve every input by name (errors name the field), simulate and evaluate once.
+
+    A ride at a given outer scale k is a fixed-k ride: C4* and J_sc judge ``scale_criterion``, by
+    default k_S1 = k_S/k ∈ [0.9, 1] as every fixed-k study and ``mcatune table`` do
+    (``tuner.cost.FIXED_K_SCALE_CRITERION``); ``"k_S"`` judges the global k_S ∈ [k_S_min, k_S_max] of
+    Tab. 5.9 instead (:func:`other_scale_rule` gives the MF under the other rule).
+    """
     spec = get_mca(mca)
     k = check_scale(k)
     if params is None:
@@ -88,4 +98,19 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
         pl = plant if isinstance(plant, PlantProfile) else load_plant_profile(plant)
     except OSError as exc:
         raise FieldError("plant", str(exc)) from None
-    return score(spec, params, tr, k, pl, criteria.get_profile(profile), preset=preset or "custom")
+    if scale_criterion not in SCALE_CRITERIA:
+        raise FieldError("scale_criterion",
+                         f"must be one of {names(SCALE_CRITERIA)}, got {scale_criterion!r}")
+    try:
+        prof = study_profile(profile, scale_criterion)
+    except (ValueError, KeyError) as exc:
+        raise FieldError("criteria", str(exc).strip("'\"")) from None
+    return score(spec, params, tr, k, pl, prof, preset=preset or "custom")
+
+
+def other_scale_rule(ride: ScoredRide, profile: str = "default") -> dict[str, Any]:
+    """The ride's MF with C4*/J_sc on the other scale criterion than the one it was scored on (k_S
+    for k_S1 and back): {scale_criterion, MF, level, G, C4}, so a face can print both, labelled."""
+    other = "k_S" if ride.report.profile.scale_criterion == "k_S1" else "k_S1"
+    d = criteria.evaluate(ride.motion, study_profile(profile, other)).as_dict()
+    return {"scale_criterion": other, "MF": d["MF"], "level": d["level"], "G": d["G"], "C4": d["bits"]["C4"]}

@@ -194,3 +194,44 @@ def test_list_api_and_hints_tell_ride_sets_csv_rides_and_multi_scale_studies_apa
     code, js, _ = run_cli(capsys, "table", "--track", "s-curve,corner", "--json", "--db", db)
     (free,) = json.loads(js)["k_free"]
     assert free["k"] == "several" and free["scales"] == [0.4, 0.6]
+
+
+# -- one scale rule per meaning ------------------------------------------------------------------------
+def test_a_fixed_k_simulate_reports_what_the_table_and_a_fixed_k_study_report(capsys, tmp_path):
+    """ADSK's default at k = 0.6 delivers k_S1 = 1.011 (k_S = 0.607): outside [0.9, 1], inside Tab. 5.9's
+    k_S range [0.36, 1], so C4* fails on k_S1 (MF 9) and holds on k_S (MF 11)."""
+    import json
+
+    from studies.store import Store
+
+    code, out, _ = run_cli(capsys, "simulate", "--mca", "adsk", "--scale", "0.6", "--json")
+    d = json.loads(out)
+    assert code == 0 and d["scale_criterion"] == "k_S1" and d["k_S1"] == pytest.approx(1.0106, abs=1e-3)
+    assert (d["MF"], d["bits"]["C4"]) == (9, {"k_S": 0})
+    assert d["other_scale_criterion"] == {"scale_criterion": "k_S", "MF": 11, "level": "Low",
+                                          "G": [1, 0, 1, 1], "C4": {"k_S": 1}}
+    assert any("judge k_S1 = k_S/k" in a for a in d["assumptions"])
+    db = f"sqlite:///{tmp_path / 's.db'}"
+    sid = _study_id(_tune(capsys, db, "--mca", "adsk", "--scale", "0.6"))
+    store = Store(db)
+    start = store.trial(sid, 0)                                      # the preset's values, as simulated
+    store.close()
+    assert start["MF"] == d["MF"]
+    code, out, _ = run_cli(capsys, "simulate", "--mca", "adsk", "--scale", "0.6", "--scale-criterion", "k_S",
+                           "--json")
+    alt = json.loads(out)
+    assert (alt["MF"], alt["other_scale_criterion"]["MF"], alt["scale_criterion"]) == (11, 9, "k_S")
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from service.api import ApiSettings, create_app
+
+    token = "scale-rule-token-0123456789"
+    with TestClient(create_app(ApiSettings(db_url=db, token=token))) as client:
+        api = client.post("/api/simulate", json={"mca": "ADSK", "scale": 0.6},
+                          headers={"Authorization": f"Bearer {token}"}).json()
+    assert (api["MF"], api["scale_criterion"], api["other_scale_criterion"]) == (
+        9, "k_S1", d["other_scale_criterion"])
+    code, text, _ = run_cli(capsys, "simulate", "--mca", "adsk", "--scale", "0.6")
+    assert ("C4* judged on k_S1 = k_S/k in [0.9, 1] (as mcatune table and every fixed-k study); on "
+            "k_S = k*k_S1 (--scale-criterion k_S) MF would be 11") in text

@@ -240,6 +240,10 @@ class SimulateResult(BaseModel):
     margins: dict[str, Any]
     violation: float | None
     profile: str = Field(description="the criteria profile")
+    scale_criterion: Literal["k_S1", "k_S"] = Field(description="what C4* judged: k_S1 = k_S/k in [0.9, 1], "
+                                                                "as every fixed-k study and the table")
+    other_scale_criterion: dict[str, Any] = Field(description="{scale_criterion, MF, level, G, C4} under the "
+                                                              "other scale criterion")
     assumptions: list[str]
     runtime_s: float
     series: dict[str, Any] | None = Field(None, description="only with series: true: time histories, "

@@ -61,13 +61,14 @@ router = APIRouter(prefix="/api", tags=["simulate"])
 async def simulate(body: SimulateRequest, settings: Annotated[ApiSettings, Depends(get_settings)],
                    limiter: Annotated[Any, Depends(get_simulation_limiter)]) -> dict[str, Any]:
     """Simulate one MCA on a track and score it: the ``simulate --json`` keys (MF, bits, penalties)."""
-    from service.simulation import score_ride
+    from service.simulation import other_scale_rule, score_ride
 
     kwargs = _resolve(body, settings)
 
     def run() -> dict[str, Any]:
         ride = score_ride(**kwargs)
-        out = ride.as_dict()
+        out = {**ride.as_dict(), "scale_criterion": ride.report.profile.scale_criterion,
+               "other_scale_criterion": other_scale_rule(ride, body.criteria)}
         if body.series:
             out["series"] = {**ride.series(), "ee_pose_columns": list(ride.motion.EE_POSE_COLUMNS)}
         return jsonable(out)
