@@ -16,7 +16,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
 from service import formatting
-from service.cli_common import InputError, Interrupted, announce_compile, dump_json
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -25,6 +25,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     if args.preset and args.params:
         raise InputError("--preset and --params are mutually exclusive")
+    cycle = rsi_cycle(args.rsi_cycle, "--export", args.export)
     if args.tracks:
         from service.ride_set_cmd import simulate_rides
         return simulate_rides(args)
@@ -52,7 +53,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                   title=f"{r.spec.name} on {r.track.name}, k = {r.k}, MF = {r.report.MF}")
     if args.export:
         from mcas.plant.rsi_export import write_rsi_csv
-        write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
+        write_rsi_csv(rides[0].motion, args.export, cycle=cycle)
     others = [other_scale_rule(r, args.criteria) for r in rides]
     if args.json:
         payload = [{**r.as_dict(), "scale_criterion": args.scale_criterion, "other_scale_criterion": o}
@@ -115,11 +116,13 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", default=None, metavar="OUT.png", help="write the Fig. 5.15 panels")
     sim.add_argument("--export", default=None, metavar="OUT.csv", help="write the EE trajectory at the "
                                                                        "KUKA RSI rate")
-    sim.add_argument("--rsi-cycle", type=float, default=0.012, help="RSI cycle in s (0.012 or 0.004)")
+    sim.add_argument("--rsi-cycle", type=float, default=None, help="with --export: RSI cycle in s, 0.012 "
+                                                                   "(default) or 0.004")
     sim.set_defaults(func=cmd_simulate)
 
-    from service import analyze_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
+    from service import analyze_cmd, mcas_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
 
+    mcas_cmd.register(sub)
     studies_cmd.register(sub)
     ride_set_cmd.register(sub)
     analyze_cmd.register(sub)

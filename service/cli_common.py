@@ -6,7 +6,7 @@ import sys
 
 from service.encoding import dump_json
 
-__all__ = ["InputError", "Interrupted", "announce_compile", "dump_json"]
+__all__ = ["InputError", "Interrupted", "announce_compile", "dump_json", "rsi_cycle"]
 
 COMPILE_NOTICE = ("mcatune: compiling numerical kernels (once per install; about 15-30 s on 2 cores, "
                   "later runs load them from numba's cache; `python -m tuner.warm` compiles them ahead) ...")
@@ -15,6 +15,24 @@ COMPILE_NOTICE = ("mcatune: compiling numerical kernels (once per install; about
 EVERY_RIDE_KERNELS = ("mcas.plant", "criteria")
 """The modules whose kernels every scored ride calls (the plant's and the criteria's): when they are not
 cached, this is the first ride since the install (or since the cache was cleared)."""
+
+
+RSI_CYCLES = (0.004, 0.012)
+"""The KUKA RSI cycles (s) an export may be resampled to: the 4 ms and 12 ms interpolation cycles of the
+robot controller (mcatune decision: other values are refused rather than resampled to a rate no
+controller reads)."""
+
+
+def rsi_cycle(value: float | None, needs: str, given_with: str | None) -> float:
+    """The ``--rsi-cycle`` in s: 0.004 or 0.012 (:data:`RSI_CYCLES`, default 0.012); an error naming it
+    when it is neither, or when it is given without the option ``needs`` (its file, ``given_with``)."""
+    if value is None:
+        return RSI_CYCLES[1]
+    if given_with is None:
+        raise InputError(f"--rsi-cycle: only applies with {needs} (the RSI file it resamples)")
+    if not any(abs(value - c) < 1e-12 for c in RSI_CYCLES):
+        raise InputError(f"--rsi-cycle: the KUKA RSI cycle is 0.004 or 0.012 s, got {value:g}")
+    return float(value)
 
 
 def announce_compile() -> bool:

@@ -126,7 +126,15 @@ def ride_set_fields(args: argparse.Namespace) -> dict[str, Any]:
         fields["tracks"] = split_tracks(args.tracks)
     if getattr(args, "ride_scales", None):
         fields["scales"] = split_scales(args.ride_scales, "--scales")
-    if args.aggregate.startswith("q"):
+    q = getattr(args, "q", None)
+    if args.aggregate == "quantile":
+        if q is None:
+            raise InputError("--q: --aggregate quantile needs the quantile p, e.g. --q 0.75 "
+                             "(or --aggregate q0.75)")
+        fields["q"] = q
+    elif q is not None:
+        raise InputError(f"--q: only applies with --aggregate quantile, not {args.aggregate!r}")
+    elif args.aggregate.startswith("q"):
         try:
             fields.update(aggregate="quantile", q=float(args.aggregate[1:]))
         except ValueError:
@@ -215,6 +223,8 @@ def add_ride_set_arguments(p: argparse.ArgumentParser, ride_scales: bool = False
     p.add_argument("--aggregate", default="worst", metavar="NAME",
                    help=f"cost over the rides of --tracks: {', '.join(AGGREGATES)} (e.g. q0.75; "
                         "default worst)")
+    p.add_argument("--q", type=float, default=None, metavar="P",
+                   help="with --aggregate quantile: the quantile p, 0 < p < 1 (e.g. 0.75; same as q0.75)")
     p.add_argument("--mf-first", action="store_true",
                    help="with --tracks: rank by MF first (w_MF = 1000 below MF 14, violation term 1) and "
                         "drop the exponential penalties of eq. 5.18, which on a sharp ride swamp every other "

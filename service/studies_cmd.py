@@ -16,7 +16,7 @@ import time
 from typing import Any
 
 from service import formatting, outcome
-from service.cli_common import InputError, Interrupted, announce_compile, dump_json
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle
 from studies.bounds import bound_hits, bound_lines
 from studies.schema import PENALTY_COLUMNS
 from studies.store import display_url
@@ -484,9 +484,14 @@ def _ride_cell(value: Any) -> Any:
 
 def cmd_studies_export(args: argparse.Namespace) -> int:
     """A study's trials as CSV or JSON (a ride-set study's with its per-ride results)."""
+    cycle = rsi_cycle(args.rsi_cycle, "--best-ride", args.best_ride)
     store = _store(args)
     sid = _find(store, args.id)
     study, trials = store.get_study(sid), store.trials(sid)
+    if args.best_ride and not args.out:  # the ride is what was asked for: no 2,000 rows on the terminal
+        _write_best_ride(store, sid, args.best_ride, cycle)
+        print(f"the {len(trials)} trials were not printed; --out FILE writes them too", file=sys.stderr)
+        return 0
     if args.format == "json":
         text = dump_json({"study": _study_json(study), "trials": [
             {k: v for k, v in t.items() if k != "study_id" and not (k == "rides" and v is None)}
@@ -499,7 +504,7 @@ def cmd_studies_export(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
     if args.best_ride:
-        _write_best_ride(store, sid, args.best_ride, args.rsi_cycle)
+        _write_best_ride(store, sid, args.best_ride, cycle)
     return 0
 
 
@@ -677,6 +682,9 @@ def _register_studies(sub: argparse._SubParsersAction) -> None:
            json_flag=False)
     ex = action("export", "trials as CSV/JSON; the best ride as RSI CSV", cmd_studies_export, json_flag=False)
     ex.add_argument("--format", choices=("csv", "json"), default="csv")
-    ex.add_argument("--out", default=None, metavar="FILE", help="write the trials here (default stdout)")
-    ex.add_argument("--best-ride", default=None, metavar="OUT.csv", help="EE trajectory of the best trial")
-    ex.add_argument("--rsi-cycle", type=float, default=0.012, help="RSI cycle in s (0.012 or 0.004)")
+    ex.add_argument("--out", default=None, metavar="FILE", help="write the trials here (default stdout; "
+                                                                "with --best-ride only to this file)")
+    ex.add_argument("--best-ride", default=None, metavar="OUT.csv", help="EE trajectory of the best trial "
+                                                                         "(the trials then go only to --out)")
+    ex.add_argument("--rsi-cycle", type=float, default=None, help="with --best-ride: RSI cycle in s, 0.012 "
+                                                                  "(default) or 0.004")

@@ -235,3 +235,67 @@ def test_a_fixed_k_simulate_reports_what_the_table_and_a_fixed_k_study_report(ca
     code, text, _ = run_cli(capsys, "simulate", "--mca", "adsk", "--scale", "0.6")
     assert ("C4* judged on k_S1 = k_S/k in [0.9, 1] (as mcatune table and every fixed-k study); on "
             "k_S = k*k_S1 (--scale-criterion k_S) MF would be 11") in text
+
+
+# -- CLI options -------------------------------------------------------------------------------------
+def test_export_with_best_ride_writes_the_ride_not_the_trials_to_the_terminal(capsys, tmp_path):
+    db = f"sqlite:///{tmp_path / 'e.db'}"
+    sid = _study_id(_tune(capsys, db, "--mca", "clrn", "--scale", "0.5"))
+    ride = tmp_path / "best.csv"
+    code, out, err = run_cli(capsys, "studies", "export", sid[:8], "--format", "csv", "--best-ride",
+                             str(ride), "--db", db)
+    assert code == 0 and out == "" and "the 4 trials were not printed; --out FILE" in err
+    assert ride.read_text().startswith("t[s],x_E[m]")
+    rows = tmp_path / "trials.csv"
+    code, out, _ = run_cli(capsys, "studies", "export", sid[:8], "--best-ride", str(ride), "--out",
+                           str(rows), "--rsi-cycle", "0.004", "--db", db)
+    assert code == 0 and out == "" and len(rows.read_text().splitlines()) == 5
+    t = [float(line.split(",")[0]) for line in ride.read_text().splitlines()[1:4]]
+    assert t[1] - t[0] == pytest.approx(0.004)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "--mca", "clrn", "--rsi-cycle", "0.004"], "--rsi-cycle: only applies with --export"),
+    (["simulate", "--mca", "clrn", "--export", "x.csv", "--rsi-cycle", "0.005"],
+     "--rsi-cycle: the KUKA RSI cycle is 0.004 or 0.012 s, got 0.005"),
+    (["studies", "export", "abc", "--rsi-cycle", "0.012"], "--rsi-cycle: only applies with --best-ride"),
+    (["tune", "--mca", "clrn", "--tracks", "s-curve,corner", "--aggregate", "quantile", "--budget", "4"],
+     "--q: --aggregate quantile needs the quantile p"),
+    (["tune", "--mca", "clrn", "--tracks", "s-curve,corner", "--q", "0.5", "--budget", "4"],
+     "--q: only applies with --aggregate quantile"),
+    (["tune", "--mca", "clrn", "--tracks", "s-curve,corner", "--aggregate", "quantile", "--q", "1.5",
+      "--budget", "4"], "q"),
+])
+def test_rsi_cycle_and_q_are_checked(capsys, tmp_path, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2 and message in err
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_aggregate_quantile_takes_q(capsys, tmp_path):
+    import json
+
+    db = f"sqlite:///{tmp_path / 'q.db'}"
+    out = _tune(capsys, db, "--mca", "clrn", "--scale", "0.5", "--tracks", "s-curve,corner,slalom",
+                "--aggregate", "quantile", "--q", "0.75", "--json")
+    assert json.loads(out)["aggregate"] == "q0.75"
+
+
+def test_mcas_lists_the_twelve_mcas_without_simulating(capsys, monkeypatch):
+    import json
+
+    import mcas.pipeline
+    from mcas.registry import mca_names
+
+    monkeypatch.setattr(mcas.pipeline, "simulate_ride", lambda *a, **k: pytest.fail("mcas simulated a ride"))
+    code, out, _ = run_cli(capsys, "mcas", "--json")
+    rows = json.loads(out)
+    assert code == 0 and [r["name"] for r in rows] == mca_names() and len(rows) == 12
+    zyro = next(r for r in rows if r["name"] == "ZyRo")
+    assert (zyro["causal"], zyro["params"], zyro["searched"]) == (False, 6, 6)
+    assert "AT1" in zyro["tuning_presets"] and "thesis" in zyro["presets"]
+    assert sum(r["causal"] for r in rows) == 11
+    code, text, _ = run_cli(capsys, "mcas")
+    line = next(line for line in text.splitlines() if line.split()[0] == "ZyRo")
+    assert "offline" in line and "default,frontier,AT1,AT2,AT3" in line
