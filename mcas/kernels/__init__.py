@@ -13,15 +13,28 @@ from collections.abc import Callable
 import numba
 
 
-def compiled(fn: Callable) -> Callable:
+def compiled(fn: Callable | None = None, *, fastmath: bool = False) -> Callable:
     """``numba.njit`` with the machine code cached on disk (``cache=True``).
 
     numba writes the cache next to the source (``__pycache__``), else in ``NUMBA_CACHE_DIR`` or the
     user's cache directory, so every process after the first loads instead of compiling.  Where
     none of these is writable (a read-only install and home) numba refuses ``cache=True``; the
     kernel is then compiled in memory by each process (slower start, same code).
+    ``@compiled(fastmath=True)`` lets LLVM reassociate and contract floating-point arithmetic (for
+    loops whose results need no bit-for-bit order, e.g. the robot's inverse kinematics).
     """
+    if fn is None:
+        return lambda f: compiled(f, fastmath=fastmath)
     try:
-        return numba.njit(cache=True)(fn)
+        return numba.njit(cache=True, fastmath=fastmath)(fn)
     except RuntimeError:
-        return numba.njit(fn)
+        return numba.njit(fastmath=fastmath)(fn)
+
+
+def inlined(fn: Callable) -> Callable:
+    """:func:`compiled` for a small helper of compiled loops: inlined into its callers at numba's IR
+    level (``inline="always"``), so a per-sample call costs no call frame nor array reference counting."""
+    try:
+        return numba.njit(cache=True, inline="always")(fn)
+    except RuntimeError:
+        return numba.njit(inline="always")(fn)

@@ -33,7 +33,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from mcas.errors import FieldError
-from mcas.kernels import compiled
+from mcas.kernels import compiled, inlined
 
 REACHABLE = 0
 """``inverse`` status: the pose is reachable and the wrist regular."""
@@ -77,8 +77,14 @@ class Kinematics(Protocol):
     qdd_max: np.ndarray
     assumptions: tuple[str, ...]
 
-    def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(Q (n, axes), status (n,), reach margin (n,) in m) of an EE pose history (n, 6)."""
+    def solve(self, poses: np.ndarray, trig: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(Q (n, axes), status (n,), reach margin (n,) in m) of an EE pose history (n, 6); ``trig``
+        the sines and cosines of its angles (6, n) when the caller has them (``bryant_trig``)."""
+
+    @property
+    def limit_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(q_min, q_max, qd_max, qdd_max) as float arrays over the axes (SI)."""
 
     def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(P (n, 3), Rs (n, 3, 3)) of the EE for axis values Q."""
@@ -121,17 +127,31 @@ class SerialRobot:
         return np.array(self.dh, dtype=float), rotation, np.array(self.flange_to_ee, dtype=float)
 
     @cached_property
+    def start(self) -> np.ndarray:
+        """``q_start`` as an array (rad)."""
+        return np.array(self.q_start, dtype=float)
+
+    @cached_property
     def geometry(self) -> np.ndarray:
         """The inverse kinematics' per-robot constants (``_geometry``)."""
-        return _geometry(self.arrays[0], np.array(self.q_start, dtype=float))
+        geo = _geometry(self.arrays[0], np.array(self.q_start, dtype=float))
+        if self.flange_to_ee == (0.0, 0.0, 0.0) and self.flange_to_ee_rotation == (1.0, 0.0, 0.0, 0.0, 1.0,
+                                                                                   0.0, 0.0, 0.0, 1.0):
+            geo[19] = 1.0
+        return geo
 
-    def limit(self, name: str) -> np.ndarray:
-        return np.array(getattr(self, name), dtype=float)
+    @cached_property
+    def limit_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(q_min, q_max, qd_max, qdd_max) as arrays (rad, rad/s, rad/s²)."""
+        return tuple(np.array(v, dtype=float) for v in (self.q_min, self.q_max, self.qd_max, self.qdd_max))
 
-    def solve(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def solve(self, poses: np.ndarray, trig: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         dh, R_fe, p_fe = self.arrays
-        return _axes_kernel(dh, self.geometry, R_fe, p_fe, np.ascontiguousarray(poses, dtype=float),
-                            np.array(self.q_start, dtype=float), EE_START_ORIENTATION)
+        poses = np.ascontiguousarray(poses, dtype=float)
+        if trig is None:
+            trig = bryant_trig(*(np.ascontiguousarray(poses[:, j]) for j in (3, 4, 5)))
+        return _axes_kernel(dh, self.geometry, R_fe, p_fe, poses, trig, self.start, EE_START_ORIENTATION)
 
     def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return forward_many(self, Q)
@@ -199,20 +219,23 @@ def _forward_many_kernel(dh, R_fe, p_fe, Q):
     return P, Rs
 
 
-@compiled
+@inlined
 def _near(x, ref):
     """x shifted by a multiple of 2π to lie nearest ``ref``."""
-    return x + 2.0 * math.pi * math.floor((ref - x) / (2.0 * math.pi) + 0.5)
+    return x + 2.0 * math.pi * math.floor((ref - x) * (0.5 / math.pi) + 0.5)
 
 
 @compiled
 def _geometry(dh, q_start):
     """Per-robot constants of the inverse (see ``_inverse_into``): sin/cos of every α (0-11),
     L = |(a3, d4·sin α3)| (12), β = atan2(d4·sin α3, a3) (13), the arm's stretch and fold (14, 15),
-    cos/sin β (16, 17) and the elbow branch of ``q_start`` (18: sign of γ = θ3 − β, −1 or +1)."""
-    g = np.empty(19)
+    cos/sin β (16, 17), the elbow branch of ``q_start`` (18: sign of γ = θ3 − β, −1 or +1) and 0 (19),
+    set to 1 by the caller when K_E is the flange frame (no flange→EE transform to apply)."""
+    g = np.empty(20)
     for i in range(6):
         g[2 * i], g[2 * i + 1] = math.sin(dh[i, 1]), math.cos(dh[i, 1])
+    for i in (0, 2, 3, 4):  # the ±90° twists (check_spherical_wrist): exactly ±1 and 0
+        g[2 * i], g[2 * i + 1] = (1.0 if g[2 * i] > 0.0 else -1.0), 0.0
     e = dh[3, 2] * g[4]
     g[12] = math.hypot(dh[2, 0], e)
     g[13] = math.atan2(e, dh[2, 0])
@@ -220,27 +243,28 @@ def _geometry(dh, q_start):
     g[15] = abs(abs(dh[1, 0]) - g[12])
     g[16], g[17] = math.cos(g[13]), math.sin(g[13])
     g[18] = -1.0 if _near(dh[2, 3] + dh[2, 4] * q_start[2] - g[13], 0.0) < 0.0 else 1.0
+    g[19] = 0.0
     return g
 
 
-@compiled
+@inlined
 def _step(x, y, ref, c_ref, s_ref):
     """The angle of the vector (x, y) nearest ``ref`` (cos/sin of ``ref`` given).
 
     ref + atan2(ref × v, ref · v): for the small step of one sample the atan is its series
-    (|t| < 0.1, 8 terms, error < 1e-18), so a ride needs no atan2 per angle and sample.
+    (|t| < 0.05, 7 terms, error < 1e-20), so a ride needs no atan2 per angle and sample.
     """
     dot = x * c_ref + y * s_ref
     cross = y * c_ref - x * s_ref
-    if dot > 0.0 and abs(cross) < 0.1 * dot:
+    if dot > 0.0 and abs(cross) < 0.05 * dot:
         t = cross / dot
         u = t * t
         return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0 + u * (-1.0 / 7.0 + u * (
-            1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0 + u * (-1.0 / 15.0))))))))
+            1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0)))))))
     return ref + math.atan2(cross, dot)
 
 
-@compiled
+@inlined
 def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R.
 
@@ -250,71 +274,67 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
     """
     status = 0
-    # flange rotation R_f = R·R_feᵀ
-    f00 = R[0, 0] * R_fe[0, 0] + R[0, 1] * R_fe[0, 1] + R[0, 2] * R_fe[0, 2]
-    f01 = R[0, 0] * R_fe[1, 0] + R[0, 1] * R_fe[1, 1] + R[0, 2] * R_fe[1, 2]
-    f02 = R[0, 0] * R_fe[2, 0] + R[0, 1] * R_fe[2, 1] + R[0, 2] * R_fe[2, 2]
-    f10 = R[1, 0] * R_fe[0, 0] + R[1, 1] * R_fe[0, 1] + R[1, 2] * R_fe[0, 2]
-    f11 = R[1, 0] * R_fe[1, 0] + R[1, 1] * R_fe[1, 1] + R[1, 2] * R_fe[1, 2]
-    f12 = R[1, 0] * R_fe[2, 0] + R[1, 1] * R_fe[2, 1] + R[1, 2] * R_fe[2, 2]
-    f20 = R[2, 0] * R_fe[0, 0] + R[2, 1] * R_fe[0, 1] + R[2, 2] * R_fe[0, 2]
-    f21 = R[2, 0] * R_fe[1, 0] + R[2, 1] * R_fe[1, 1] + R[2, 2] * R_fe[1, 2]
-    f22 = R[2, 0] * R_fe[2, 0] + R[2, 1] * R_fe[2, 1] + R[2, 2] * R_fe[2, 2]
-    # wrist centre W = p_f − d6·z5 with p_f = p − R_f·p_fe and z5 = R_f·(0, sin α6, cos α6)
+    # flange pose: R_f = R·R_feᵀ, p_f = p − R_f·p_fe (the EE itself when K_E is the flange frame)
+    if geo[19] > 0.5:
+        f00, f01, f02, f10, f11, f12 = R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2]
+        f20, f21, f22 = R[2, 0], R[2, 1], R[2, 2]
+        pf0, pf1, pf2 = p[0], p[1], p[2]
+    else:
+        f00 = R[0, 0] * R_fe[0, 0] + R[0, 1] * R_fe[0, 1] + R[0, 2] * R_fe[0, 2]
+        f01 = R[0, 0] * R_fe[1, 0] + R[0, 1] * R_fe[1, 1] + R[0, 2] * R_fe[1, 2]
+        f02 = R[0, 0] * R_fe[2, 0] + R[0, 1] * R_fe[2, 1] + R[0, 2] * R_fe[2, 2]
+        f10 = R[1, 0] * R_fe[0, 0] + R[1, 1] * R_fe[0, 1] + R[1, 2] * R_fe[0, 2]
+        f11 = R[1, 0] * R_fe[1, 0] + R[1, 1] * R_fe[1, 1] + R[1, 2] * R_fe[1, 2]
+        f12 = R[1, 0] * R_fe[2, 0] + R[1, 1] * R_fe[2, 1] + R[1, 2] * R_fe[2, 2]
+        f20 = R[2, 0] * R_fe[0, 0] + R[2, 1] * R_fe[0, 1] + R[2, 2] * R_fe[0, 2]
+        f21 = R[2, 0] * R_fe[1, 0] + R[2, 1] * R_fe[1, 1] + R[2, 2] * R_fe[1, 2]
+        f22 = R[2, 0] * R_fe[2, 0] + R[2, 1] * R_fe[2, 1] + R[2, 2] * R_fe[2, 2]
+        pf0 = p[0] - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2])
+        pf1 = p[1] - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2])
+        pf2 = p[2] - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2])
+    # wrist centre W = p_f − d6·z5 with z5 = R_f·(0, sin α6, cos α6)
     d6, s6, c6 = dh[5, 2], geo[10], geo[11]
-    W0 = p[0] - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2]) - d6 * (f01 * s6 + f02 * c6)
-    W1 = p[1] - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2]) - d6 * (f11 * s6 + f12 * c6)
-    W2 = p[2] - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2]) - d6 * (f21 * s6 + f22 * c6)
+    W0 = pf0 - d6 * (f01 * s6 + f02 * c6)
+    W1 = pf1 - d6 * (f11 * s6 + f12 * c6)
+    W2 = pf2 - d6 * (f21 * s6 + f22 * c6)
     # A1: front branch, the arm plane through Z_0 and W
-    h = math.hypot(W0, W1)
+    h = math.sqrt(W0 * W0 + W1 * W1)
     if h < 1e-12:
         t1, c1, s1 = th[0], cs[0], cs[1]
     else:
-        c1, s1 = W0 / h, W1 / h
+        inv = 1.0 / h
+        c1, s1 = W0 * inv, W1 * inv
         t1 = _step(c1, s1, th[0], cs[0], cs[1])
-    sa1, ca1 = geo[0], geo[1]
+    sa1, sa3 = geo[0], geo[4]   # sin α1, sin α3 = ±1 (cos = 0)
     # W in frame 1 (R1 = Rz(θ1)·Rx(α1)): its x and y; z is 0 (d2 = d3 = 0)
     v0, v1, v2 = W0 - dh[0, 0] * c1, W1 - dh[0, 0] * s1, W2 - dh[0, 2]
     wx = c1 * v0 + s1 * v1
-    wy = -s1 * ca1 * v0 + c1 * ca1 * v1 + sa1 * v2
+    wy = sa1 * v2
     # A2/A3: the triangle of a2 and L, γ = θ3 − β; the elbow branch of the previous sample
     a2, L, beta = dh[1, 0], geo[12], geo[13]
-    rho = math.hypot(wx, wy)
+    rho = math.sqrt(wx * wx + wy * wy)
     reach = min(geo[14] - rho, rho - geo[15])
     cg = (rho * rho - a2 * a2 - L * L) / (2.0 * a2 * L)
     if cg > 1.0 or cg < -1.0:
         status |= 2
         cg = min(1.0, max(-1.0, cg))
     sg = math.sqrt(1.0 - cg * cg)
-    elbow = _near(th[2] - beta, 0.0)
-    if elbow < 0.0 or (elbow == 0.0 and geo[18] < 0.0):
+    if cs[5] < 0.0 or (cs[5] == 0.0 and geo[18] < 0.0):   # the sign of the previous γ
         sg = -sg
     t3 = _step(cg, sg, th[2] - beta, cs[4], cs[5]) + beta
     c3, s3 = cg * geo[16] - sg * geo[17], sg * geo[16] + cg * geo[17]
     # θ2 = angle of w − angle of (a2 + L·cos γ, L·sin γ)
     ux, uy = a2 + L * cg, L * sg
     x2, y2 = wx * ux + wy * uy, wy * ux - wx * uy
-    n2 = math.hypot(x2, y2)
-    c2, s2 = x2 / n2, y2 / n2
+    inv = 1.0 / math.sqrt(x2 * x2 + y2 * y2)
+    c2, s2 = x2 * inv, y2 * inv
     t2 = _step(c2, s2, th[1], cs[2], cs[3])
-    # R3 = Rz(θ1)Rx(α1)·Rz(θ2 + θ3)Rx(α3) (α2 = 0)
+    # R3 = Rz(θ1)Rx(α1)·Rz(θ2 + θ3)Rx(α3) (α2 = 0; the ±90° twists make it sparse)
     c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
-    sa3, ca3 = geo[4], geo[5]
-    b00, b01, b02 = c23, -s23 * ca3, s23 * sa3
-    b10, b11, b12 = s23, c23 * ca3, -c23 * sa3
-    b20, b21, b22 = 0.0, sa3, ca3
-    r00, r01, r02 = c1, -s1 * ca1, s1 * sa1
-    r10, r11, r12 = s1, c1 * ca1, -c1 * sa1
-    r20, r21, r22 = 0.0, sa1, ca1
-    m00 = r00 * b00 + r01 * b10 + r02 * b20
-    m01 = r00 * b01 + r01 * b11 + r02 * b21
-    m02 = r00 * b02 + r01 * b12 + r02 * b22
-    m10 = r10 * b00 + r11 * b10 + r12 * b20
-    m11 = r10 * b01 + r11 * b11 + r12 * b21
-    m12 = r10 * b02 + r11 * b12 + r12 * b22
-    m20 = r20 * b00 + r21 * b10 + r22 * b20
-    m21 = r20 * b01 + r21 * b11 + r22 * b21
-    m22 = r20 * b02 + r21 * b12 + r22 * b22
+    s13 = sa1 * sa3
+    m00, m01, m02 = c1 * c23, s1 * s13, c1 * s23 * sa3
+    m10, m11, m12 = s1 * c23, -c1 * s13, s1 * s23 * sa3
+    m20, m21, m22 = sa1 * s23, 0.0, -c23 * s13
     # G = R_f·Rx(α6)ᵀ: columns g0 = f0, g1 = c6·f1 + s6·f2, g2 = −s6·f1 + c6·f2
     g00, g10, g20 = f00, f10, f20
     g21 = c6 * f21 + s6 * f22
@@ -329,7 +349,7 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     M22 = m02 * g02 + m12 * g12 + m22 * g22
     s4, s5 = geo[6], geo[8]
     c5 = -M22 * s4 * s5
-    r5 = math.hypot(M02, M12)
+    r5 = math.sqrt(M02 * M02 + M12 * M12)
     if r5 < SINGULAR_EPS:
         # θ5 = 0 or π: A4 held, A6 from N = (Rz(θ4)Rx(α4)Rz(θ5)Rx(α5))ᵀ·M = Rz(θ6)
         status |= 1
@@ -344,33 +364,34 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
         y1, y2 = ca4 * y1 - s4 * y2, s4 * y1 + ca4 * y2
         n00 = (c4 * x0 - sn4 * x1) * M00 + (sn4 * x0 + c4 * x1) * M10 + x2 * M20
         n10 = (c4 * y0 - sn4 * y1) * M00 + (sn4 * y0 + c4 * y1) * M10 + y2 * M20
-        n6 = math.hypot(n00, n10)
-        c6v, s6v = n00 / n6, n10 / n6
+        inv = 1.0 / math.sqrt(n00 * n00 + n10 * n10)
+        c6v, s6v = n00 * inv, n10 * inv
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
     else:
         # σ = +1 branch; σ = −1 is θ4 + π, −θ5, θ6 + π: take the one nearest the previous axes
-        n5 = math.hypot(c5, r5)
-        cc5, sn5 = c5 / n5, r5 / n5
-        c4, sn4 = s5 * M02 / r5, s5 * M12 / r5
-        n6 = math.hypot(M20, M21)
-        c6v, s6v = s4 * M20 / n6, -s4 * M21 / n6
-        a4 = _step(c4, sn4, th[3], cs[6], cs[7])
-        a5 = _step(cc5, sn5, th[4], cs[8], cs[9])
-        a6 = _step(c6v, s6v, th[5], cs[10], cs[11])
-        b4, b5, b6 = _near(a4 + math.pi, th[3]), _near(-a5, th[4]), _near(a6 + math.pi, th[5])
-        if abs(b4 - th[3]) + abs(b5 - th[4]) + abs(b6 - th[5]) < abs(a4 - th[3]) + abs(a5 - th[4]) \
-                + abs(a6 - th[5]):
-            t4, t5, t6 = b4, b5, b6
-            c4, sn4, sn5, c6v, s6v = -c4, -sn4, -sn5, -c6v, -s6v
-        else:
-            t4, t5, t6 = a4, a5, a6
+        inv = 1.0 / math.sqrt(c5 * c5 + r5 * r5)
+        cc5, sn5 = c5 * inv, r5 * inv
+        inv = s5 / r5
+        c4, sn4 = M02 * inv, M12 * inv
+        inv = s4 / math.sqrt(M20 * M20 + M21 * M21)
+        c6v, s6v = M20 * inv, -M21 * inv
+        t4 = _step(c4, sn4, th[3], cs[6], cs[7])
+        t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
+        t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
+        # σ = −1 moves the wrist by at least 2π − (σ = +1's move): only a move ≥ π/2 needs the comparison
+        moved = abs(t4 - th[3]) + abs(t5 - th[4]) + abs(t6 - th[5])
+        if moved >= 0.5 * math.pi:
+            b4, b5, b6 = _near(t4 + math.pi, th[3]), _near(-t5, th[4]), _near(t6 + math.pi, th[5])
+            if abs(b4 - th[3]) + abs(b5 - th[4]) + abs(b6 - th[5]) < moved:
+                t4, t5, t6 = b4, b5, b6
+                c4, sn4, sn5, c6v, s6v = -c4, -sn4, -sn5, -c6v, -s6v
     th[0], th[1], th[2], th[3], th[4], th[5] = t1, t2, t3, t4, t5, t6
     cs[0], cs[1], cs[2], cs[3], cs[4], cs[5] = c1, s1, c2, s2, cg, sg
     cs[6], cs[7], cs[8], cs[9], cs[10], cs[11] = c4, sn4, cc5, sn5, c6v, s6v
     return status, reach
 
 
-@compiled
+@inlined
 def _state_from_axes(dh, geo, q, th, cs):
     """DH joint angles θ of axis values q and their cos/sin (γ = θ3 − β for A3) into ``th``, ``cs``."""
     for i in range(6):
@@ -379,17 +400,29 @@ def _state_from_axes(dh, geo, q, th, cs):
         cs[2 * i], cs[2 * i + 1] = math.cos(a), math.sin(a)
 
 
-@compiled
+@inlined
 def _axes_from_state(dh, th, q_out):
     for i in range(6):
         q_out[i] = (th[i] - dh[i, 3]) * dh[i, 4]
 
 
 @compiled
-def _bryant_times(phi, theta, psi, R0, out):
-    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) times R0 into ``out``."""
-    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
-    sp, cp = math.sin(psi), math.cos(psi)
+def bryant_trig(phi, theta, psi):
+    """(6, n): sin φ, cos φ, sin θ, cos θ, sin ψ, cos ψ of Bryant angle histories (eq. 3.3), computed
+    once for the plant's rates, its rotations and the robot's inverse kinematics."""
+    n = phi.size
+    sc = np.empty((6, n))
+    for k in range(n):
+        sc[0, k], sc[1, k] = math.sin(phi[k]), math.cos(phi[k])
+        sc[2, k], sc[3, k] = math.sin(theta[k]), math.cos(theta[k])
+        sc[4, k], sc[5, k] = math.sin(psi[k]), math.cos(psi[k])
+    return sc
+
+
+@inlined
+def _bryant_times(sc, k, R0, out):
+    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) of sample k (sines and cosines ``sc``, :func:`bryant_trig`) times R0."""
+    sf, cf, st, ct, sp, cp = sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k]
     m00, m01, m02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
     m10, m11, m12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
     m20, m21, m22 = -st, ct * sf, ct * cf
@@ -399,9 +432,10 @@ def _bryant_times(phi, theta, psi, R0, out):
         out[2, c] = m20 * R0[0, c] + m21 * R0[1, c] + m22 * R0[2, c]
 
 
-@compiled
-def _axes_kernel(dh, geo, R_fe, p_fe, poses, q_start, R0):
-    """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Q, status, reach)."""
+@compiled(fastmath=True)
+def _axes_kernel(dh, geo, R_fe, p_fe, poses, sc, q_start, R0):
+    """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Q, status, reach);
+    ``sc`` the sines and cosines of the pose angles (:func:`bryant_trig`)."""
     n = poses.shape[0]
     Q = np.empty((n, 6))
     status = np.empty(n, dtype=np.int64)
@@ -412,7 +446,7 @@ def _axes_kernel(dh, geo, R_fe, p_fe, poses, q_start, R0):
     cs = np.empty(12)
     _state_from_axes(dh, geo, q_start, th, cs)
     for k in range(n):
-        _bryant_times(poses[k, 3], poses[k, 4], poses[k, 5], R0, R)
+        _bryant_times(sc, k, R0, R)
         p[0], p[1], p[2] = poses[k, 0], poses[k, 1], poses[k, 2]
         s, m = _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs)
         status[k] = s
@@ -447,7 +481,7 @@ def ee_pose_to_matrix(pose6: Any) -> tuple[np.ndarray, np.ndarray]:
     """
     pose = np.asarray(pose6, dtype=float)
     R = np.empty((3, 3))
-    _bryant_times(float(pose[3]), float(pose[4]), float(pose[5]), EE_START_ORIENTATION, R)
+    _bryant_times(bryant_trig(*(np.array([pose[j]]) for j in (3, 4, 5))), 0, EE_START_ORIENTATION, R)
     return pose[:3].copy(), R
 
 

@@ -38,6 +38,7 @@ from mcas.kernels.arrays import (
     unwrap,
 )
 from mcas.motion import CylindricalMotion, G, MCAOutput, SimulatedMotion, Target
+from mcas.plant.kinematics import bryant_trig as _trig
 from mcas.plant.profile import PlantProfile, load_plant_profile
 from mcas.plant.robot_check import check_robot
 
@@ -182,18 +183,6 @@ def body_rates(phi: np.ndarray, theta: np.ndarray, phi_dot: np.ndarray, theta_do
 
 def _contiguous(a: object) -> np.ndarray:
     return np.ascontiguousarray(np.atleast_1d(a), dtype=float)
-
-
-@compiled
-def _trig(phi, theta, psi):
-    """(6, n): sin φ, cos φ, sin θ, cos θ, sin ψ, cos ψ — computed once for the rates and eq. 3.3."""
-    n = phi.size
-    sc = np.empty((6, n))
-    for k in range(n):
-        sc[0, k], sc[1, k] = math.sin(phi[k]), math.cos(phi[k])
-        sc[2, k], sc[3, k] = math.sin(theta[k]), math.cos(theta[k])
-        sc[4, k], sc[5, k] = math.sin(psi[k]), math.cos(psi[k])
-    return sc
 
 
 @compiled
@@ -357,7 +346,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
     p_H, f, ee_pose = _head_motion(*cyl, sc, omega, omega_dot, np.array([d_fwd, 0.0, d_up]),
                                    np.array([profile.b_E, 0.0, profile.a_E]), phi, theta, psi)
     R_H, alpha_H, S_y = _head_cylindrical(p_H, float(psi[0]))
-    robot = check_robot(profile.robot, t, ee_pose, profile.require_drivable)
+    robot = check_robot(profile.robot, t, ee_pose, profile.require_drivable, trig=sc)
 
     return SimulatedMotion(
         target=target, t=t, a_Sy=a_Sy,

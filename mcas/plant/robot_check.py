@@ -209,26 +209,31 @@ class RobotCheck:
                 "wrist": self.wrist(), "assumptions": [*r.assumptions, *self.assumptions]}
 
     def text(self) -> str:
-        """One line for the CLI: drivable or the first violation, the tightest margin, a wrist note."""
-        fv = self.first_violation()
-        tight = self.tightest()
-        head = ("robot: drivable" if fv is None else
-                f"robot: NOT drivable - {fv['axis'] or 'wrist centre'} {fv['limit']} "
-                f"at t = {fv['t_s']:.2f} s "
-                f"({fv['value']:.1f} vs limit {fv['limit_value']:.1f} {fv['unit']})")
-        if fv is not None and not self.required:
-            head += " (not required by this plant profile)"
-        line = (f"{head}; tightest {tight['what']} margin {tight['margin']:.1f} {tight['unit']}, "
-                f"reach margin {self.reach.min() * 1000:.0f} mm")
-        note = self.wrist()["note"]
-        return f"{line}; {note}" if note else line
+        """One line for the CLI (:func:`robot_text` of :meth:`as_dict`)."""
+        return robot_text(self.as_dict())
 
 
-def check_robot(robot: Kinematics, t: np.ndarray, ee_pose: np.ndarray, required: bool = True) -> RobotCheck:
-    """Axis histories of the EE pose history and the KRSS check of their limits (thesis 4.7)."""
-    Q, status, reach = robot.solve(ee_pose)
+def robot_text(block: dict[str, Any]) -> str:
+    """One line of a ``robot`` block: drivable or the first violation, the tightest margin, a wrist note."""
+    fv = block["first_violation"]
+    tight = block["tightest"]
+    head = ("robot: drivable" if fv is None else
+            f"robot: NOT drivable - {fv['axis'] or 'wrist centre'} {fv['limit']} at t = {fv['t_s']:.2f} s "
+            f"({fv['value']:.1f} vs limit {fv['limit_value']:.1f} {fv['unit']})")
+    if fv is not None and not block["required"]:
+        head += " (not required by this plant profile)"
+    line = (f"{head}; tightest {tight['what']} margin {tight['margin']:.1f} {tight['unit']}, "
+            f"reach margin {block['reach_margin_m'] * 1000:.0f} mm")
+    note = block["wrist"]["note"]
+    return f"{line}; {note}" if note else line
+
+
+def check_robot(robot: Kinematics, t: np.ndarray, ee_pose: np.ndarray, required: bool = True,
+                trig: np.ndarray | None = None) -> RobotCheck:
+    """Axis histories of the EE pose history and the KRSS check of their limits (thesis 4.7); ``trig``
+    the sines and cosines of the pose angles when the plant has them (``kinematics.bryant_trig``)."""
+    Q, status, reach = robot.solve(ee_pose, trig)
     h = float(t[1] - t[0])
-    limits = (np.asarray(getattr(robot, n), dtype=float) for n in ("q_min", "q_max", "qd_max", "qdd_max"))
-    stats, first = _check_axes(Q, h, *limits, status)
+    stats, first = _check_axes(Q, h, *robot.limit_arrays, status)
     return RobotCheck(robot=robot, t=t, Q=Q, status=status, reach=reach, stats=stats,
                       first=(int(first[0]), int(first[1]), int(first[2])), required=required)
