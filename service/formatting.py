@@ -44,6 +44,8 @@ def mf_grid(t: dict[str, Any]) -> str:
             mf = "-" if c is None else str(c["MF"])
             if c is not None and c.get("k_S1") is not None:
                 mf += f" @{c['k_S1']:.2f}"
+            if c is not None and c.get("drivable") is False:
+                mf += " !"
             ref = thesis.get("MF", {}).get(mca)
             if ref is not None and k in tscales:
                 mf += f" ({ref[tscales.index(k)]})"
@@ -59,8 +61,11 @@ def mf_grid(t: dict[str, Any]) -> str:
     on = (f"the ride set {t['track']} (worst-ride MF)" if t.get("ride_set") else t.get("track", "s-curve"))
     head = (f"Best MF per MCA x outer scale factor k on {on}, @ k_S1 = k_S/k"
             + (" (thesis Tab. 5.11 manual values in brackets)" if on_thesis_ride else ""))
+    undrivable = any(c.get("drivable") is False for row in t["cells"].values() for c in row.values())
     return (head + "\n"
-            + table(("MCA", *[f"k={k}" for k in scales]), rows))
+            + table(("MCA", *[f"k={k}" for k in scales]), rows)
+            + ("\n! the robot cannot drive the cell's best ride (infeasible: no drivable candidate found)"
+               if undrivable else ""))
 
 
 def ride_report(ride: Any) -> str:

@@ -15,6 +15,7 @@ import sys
 import time
 from typing import Any
 
+from mcas.plant.robot_check import robot_text
 from service import formatting, outcome
 from service.cli_common import InputError, Interrupted, dump_json
 from studies.schema import PENALTY_COLUMNS
@@ -182,7 +183,8 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
                         "study_id": sid, "status": study["status"],
                         "best": {"number": best["number"], "params": best["params"], "cost": best["cost"],
                                  "MF": best["MF"], "G": [best["G1"], best["G2"], best["G3"], best["G4"]],
-                                 "feasible": best["feasible"], "k_S": best["k_S"], "k_S1": k_S1,
+                                 "feasible": best["feasible"], "drivable": best.get("drivable"),
+                                 "k_S": best["k_S"], "k_S1": k_S1,
                                  "k_a": best["k_a"],
                                  "e_f_sh": best["e_f_sh"],
                                  "penalties": {n: best[n] for n in PENALTY_COLUMNS}},
@@ -205,6 +207,8 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
             print("\n".join(f"  - {a}" for a in ride["report"]["assumptions"]))
             print()
             print(formatting.report_bits(ride["report"], study["mca"]))
+        if ride and "robot" in ride["report"]:
+            print(robot_text(ride["report"]["robot"]))
         print(f"\nbest trial #{best['number']}: cost F = {best['cost']:.6g}, MF = {best['MF']}, "
               f"k_S = {best['k_S']:.4f}" + ("" if k_S1 is None else f" (k_S1 = {k_S1:.4f})")
               + f", k_a = {best['k_a']:.4f}, e*_f,sh = {best['e_f_sh']:.4f}")

@@ -244,8 +244,14 @@ def test_study_endpoints(client_and_study):
     assert len(conv["evaluations"]) == 4 and conv["best_MF"][-1] == row["best_MF"]
     assert conv["best_cost"][-1] == pytest.approx(row["best_cost"])
     panels = client.get(f"/api/dashboard/studies/{sid}/panels").json()
-    assert [p["key"] for p in panels["panels"]] == [s.key for s in FIG_5_15_PANELS]
+    axes = [f"axis_A{i}" for i in range(1, 7)]
+    assert [p["key"] for p in panels["panels"]] == [s.key for s in FIG_5_15_PANELS] + axes
     assert len(panels["t"]) == 3571 and panels["report"]["MF"] == row["best_MF"]
+    a1 = panels["panels"][len(FIG_5_15_PANELS)]   # the robot's A1 between its range of ±185°
+    assert a1["unit"] == "°" and [ln["role"] for ln in a1["lines"]] == ["simulated", "threshold", "threshold"]
+    assert a1["lines"][1]["y"][0] == -185.0 and a1["lines"][2]["y"][0] == 185.0
+    a1_max = panels["report"]["robot"]["axes"]["A1"]["max_deg"]
+    assert max(a1["lines"][0]["y"]) == pytest.approx(a1_max, abs=1e-4)
     params = client.get(f"/api/dashboard/studies/{sid}/parameters").json()
     assert params["trial"] == row["best_number"] and params["rows"][0]["name"] == "k"
     track = client.get("/api/dashboard/tracks/s-curve").json()
@@ -399,8 +405,11 @@ def test_cell_click_opens_the_study_with_plots(live):
     assert f"id={sid}" in page.url
     assert int(page.get_attribute("#convergence", "data-plotted")) == 3 * 20
     plotted = page.eval_on_selector_all("#panels .plot", "els => els.map(e => Number(e.dataset.plotted))")
-    assert len(plotted) == len(FIG_5_15_PANELS) and min(plotted) >= 3571  # S_y: the simulated line only
+    assert len(plotted) == len(FIG_5_15_PANELS) + 6 and min(plotted) >= 3571  # S_y: the simulated line only
     assert page.locator("#panels .plot .scatterlayer .trace").count() >= 2 * len(FIG_5_15_PANELS)
+    # the robot's six axes, each between its range (simulated + two limit lines)
+    for i in range(1, 7):
+        assert page.locator(f"#panel-axis_A{i} .scatterlayer .trace").count() == 3
     assert page.locator("#track .plot").count() == 4
     ride = server.http.get(f"/api/studies/{sid}/best/timeseries").json()
     cells = page.eval_on_selector_all("#bits-table tbody tr:first-child td",

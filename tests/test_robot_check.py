@@ -171,3 +171,18 @@ def test_exported_axes_drive_the_robot_to_the_exported_pose(tmp_path, cycle):
     # the exported axes follow the ride's own axis history
     np.testing.assert_allclose(axes_deg[::5, 0], np.interp(t[::5], motion.t, degrees(motion.robot.Q[:, 0])),
                                atol=0.05)
+
+
+def test_mf_table_marks_a_cell_whose_best_ride_the_robot_cannot_drive():
+    from service.formatting import mf_grid
+
+    cell = {"MF": 15, "study_id": "s1", "k_S": 0.4, "k_S1": 1.0, "cost": 0.1, "status": "done",
+            "n_trials": 2, "budget": 2}
+    table = {"track": "lane-change", "scales": ["0.40", "0.50"], "mcas": ["CLRN"],
+             "cells": {"CLRN": {"0.40": {**cell, "drivable": True}, "0.50": {**cell, "drivable": False}}}}
+    text = mf_grid(table)
+    row = next(line for line in text.splitlines() if line.startswith("CLRN"))
+    assert row.count("!") == 1 and row.rstrip().endswith("!")
+    assert "the robot cannot drive" in text
+    table["cells"]["CLRN"]["0.50"]["drivable"] = None     # a study stored before the robot check
+    assert "!" not in mf_grid(table)

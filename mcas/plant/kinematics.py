@@ -511,15 +511,19 @@ def axes_from_poses(robot: SerialRobot, poses: Any) -> tuple[np.ndarray, np.ndar
 
 KR500_1_SOURCE = "FreeCAD robot workbench, src/Mod/Robot/Lib/Kuka/kr500_1.csv (KUKA KR 500-1, standard DH)"
 
-ROBOT_ASSUMPTIONS = (
-    "robot: KUKA KR 500-1 from the FreeCAD robot workbench table kr500_1.csv (standard DH, axis ranges "
-    "and speeds); the Robocoaster's TUeV settings may restrict them further (not in the thesis)",
-    "robot: axis acceleration limits are an mcatune default (not in the KUKA table nor the thesis)",
-    "robot: K_E is the flange frame (no tool offset); FK(eq. 3.1) lands 10 mm from eq. 3.2 with K_E's "
-    "orientation",
-    "robot: inverse kinematics on the front, eq. 3.1 branch (nearest previous axes); at a wrist "
-    "singularity (A5 = 0) A4 is held and A6 takes the rest",
-)
+def robot_assumptions(qdd_max_deg: tuple[float, ...]) -> tuple[str, ...]:
+    """The readings of the shipped robot where the KUKA table and the thesis are silent."""
+    qdd = ", ".join(f"A{i + 1} {v:g}" for i, v in enumerate(qdd_max_deg))
+    return (
+        "robot: KUKA KR 500-1 from the FreeCAD robot workbench table kr500_1.csv (standard DH, axis "
+        "ranges and speeds); the Robocoaster's TUeV settings may restrict them further (not in the thesis)",
+        f"robot: axis acceleration limits ({qdd} deg/s^2, plant profile robot.qdd_max) are an mcatune "
+        "default, not in the KUKA table nor the thesis",
+        "robot: K_E is the flange frame (no tool offset, robot.flange_to_ee); FK(eq. 3.1) lands 10 mm from "
+        "eq. 3.2 with K_E's orientation",
+        "robot: inverse kinematics on the front, eq. 3.1 branch (nearest previous axes); at a wrist "
+        "singularity (A5 = 0) A4 is held and A6 takes the rest",
+    )
 
 
 def _floats(value: Any, n: int, where: str) -> tuple[float, ...]:
@@ -571,7 +575,8 @@ def serial_robot_from_mapping(data: Mapping[str, Any], where: str = "robot") -> 
         qd_max=tuple(rad(r[7]) for r in table), qdd_max=tuple(rad(v) for v in qdd),
         q_start=tuple(rad(v) for v in q_start), flange_to_ee=tuple(v / 1000.0 for v in offset),
         flange_to_ee_rotation=rotation, source=str(data.get("source", "")),
-        assumptions=tuple(str(a) for a in data.get("assumptions", ROBOT_ASSUMPTIONS)))
+        assumptions=tuple(str(a) for a in data["assumptions"]) if "assumptions" in data
+        else robot_assumptions(qdd))
 
 
 KINEMATICS_KINDS: dict[str, Callable[[Mapping[str, Any], str], Kinematics]] = {

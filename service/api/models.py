@@ -116,6 +116,9 @@ class Best(BaseModel):
     params: dict[str, Any] | None = None
     rides: list[RideResult] | None = Field(None, description="a ride-set study's best trial per ride "
                                            "(GET /api/studies/{id} only; null for one track)")
+    drivable: bool | None = Field(None, description="the robot (KR 500-1) can drive the best trial's "
+                                  "ride(s): reach, axis ranges, speeds, accelerations (GET "
+                                  "/api/studies/{id} only; null before the robot check existed)")
 
 
 class Job(BaseModel):
@@ -240,6 +243,8 @@ class TableCell(BaseModel):
     status: StudyStatus
     n_trials: int
     budget: int
+    drivable: bool | None = Field(None, description="the robot can drive the best ride (false: the study "
+                                  "found no drivable candidate); null before the robot check existed")
 
 
 class MFTable(BaseModel):

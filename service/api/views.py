@@ -12,13 +12,14 @@ TERMINAL = ("done", "failed", "cancelled")
 
 
 def _summary_fields(row: dict[str, Any], best_params: dict[str, Any] | None,
-                    best_rides: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+                    best_rides: list[dict[str, Any]] | None = None,
+                    best_drivable: bool | None = None) -> dict[str, Any]:
     out = {k: row[k] for k in SUMMARY_KEYS if k in row}
     out["batch_size"] = row.get("batch_size") or None  # 0: the worker has not chosen one yet
     out["progress"] = row["n_trials"] / row["budget"] if row["budget"] else 0.0
     out["best"] = None if row["best_number"] is None else Best(
         number=row["best_number"], cost=row["best_cost"], MF=row["best_MF"], k_S=row["best_k_S"],
-        params=best_params, rides=best_rides)
+        params=best_params, rides=best_rides, drivable=best_drivable)
     return out
 
 
@@ -28,10 +29,12 @@ def study_summary(row: dict[str, Any], best_params: dict[str, Any] | None = None
 
 
 def study_detail(row: dict[str, Any], best_params: dict[str, Any] | None,
-                 best_rides: list[dict[str, Any]] | None = None) -> StudyDetail:
-    """A study row with its job, config and best trial (parameters, and a ride set's per-ride results)."""
+                 best_rides: list[dict[str, Any]] | None = None,
+                 best_drivable: bool | None = None) -> StudyDetail:
+    """A study row with its job, config and best trial (parameters, whether the robot can drive it, and
+    a ride set's per-ride results)."""
     job = row.get("job")
-    return StudyDetail(**_summary_fields(row, best_params, best_rides), config=row["config"],
+    return StudyDetail(**_summary_fields(row, best_params, best_rides, best_drivable), config=row["config"],
                        job=None if job is None else Job(**{k: job.get(k) for k in Job.model_fields}))
 
 

@@ -9,7 +9,9 @@ thresholds of Tab. 5.9 and the workspace box of the plant profile):
 * f_x: ± k_e·δ_O (the surge shape error ^C e*_f,sh, Tab. 6.1, target zero);
 * ω_x, ω_y: ± ω_th; ω̇_x, ω̇_y: ± ω̇_th (C2*, pitch only when ``pitch_in_C2``);
 * α: the plant's α box; φ, θ: ± tilt_max (|φ_S|, |θ_S| ≤ 30°, C1*);
-* a_Sy (against k·f_Vy, the C5* ratio k_a) and S_y carry no pointwise bound.
+* a_Sy (against k·f_Vy, the C5* ratio k_a) and S_y carry no pointwise bound;
+* the robot's axes A1..A6 (degrees, the controller's convention) between their axis ranges
+  (the KRSS check, ``mcas.plant.robot_check``), :func:`robot_axis_panels`.
 
 Angles are shown in degrees (SPEC §1: degrees only at the edges); ``PanelSpec.display_factor``
 is the documented SI → display conversion.
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -178,3 +181,20 @@ def fig_5_15_panels(series: Mapping[str, Sequence[float]], target: Target, profi
         "angular accelerations in rad/s² as Tab. 5.9 states ω̇_th",
     )
     return Panels(t=t, k=float(target.k), panels=tuple(panels), assumptions=assumptions)
+
+
+def robot_axis_panels(series: Mapping[str, Sequence[float]], robot: Mapping[str, Any]) -> tuple[Panel, ...]:
+    """One panel per robot axis: the ride's axis history (``series["axes_deg"]``, degrees) between its
+    range (the ``robot`` block of the report); () for a ride stored before the robot check."""
+    if "axes_deg" not in series or not robot:
+        return ()
+    axes = np.asarray(series["axes_deg"], dtype=float)
+    n = axes.shape[0]
+    out = []
+    for j, (name, info) in enumerate(robot["axes"].items()):
+        lo, hi = info["range_deg"]
+        verdict = "" if robot.get("feasible", True) else " (ride not drivable)"
+        out.append(Panel(f"axis_{name}", f"robot axis {name}{verdict}", "°",
+                         (Line("simulated", "simulated", axes[:, j]), _const(f"range min {lo:g}°", lo, n),
+                          _const(f"range max {hi:g}°", hi, n))))
+    return tuple(out)

@@ -143,9 +143,10 @@ def get_convergence(study_id: StudyPath, store: StoreDep) -> Any:
 
 @router.get("/studies/{study_id}/panels", response_model=RidePanels, responses=NOT_FOUND)
 def panels(study_id: StudyPath, store: StoreDep) -> Any:
-    """The Fig. 5.15 panels of the stored best ride against the scaled target, with threshold lines."""
+    """The Fig. 5.15 panels of the stored best ride against the scaled target, with threshold lines, and
+    the robot's six axes between their ranges."""
     from mcas.motion import scale
-    from service.dashboard.panels import fig_5_15_panels
+    from service.dashboard.panels import fig_5_15_panels, robot_axis_panels
     from tuner.cost import problem_context
 
     row = _study(store, study_id)
@@ -156,6 +157,7 @@ def panels(study_id: StudyPath, store: StoreDep) -> Any:
     ctx = problem_context(_problem(row))
     out = fig_5_15_panels(ride["series"], scale(ctx.track, ride["k"]), ctx.profile, ctx.plant.limits)
     payload = out.as_dict()
+    payload["panels"] += [p.as_dict() for p in robot_axis_panels(ride["series"], ride["report"].get("robot"))]
     payload.update({"study_id": study_id, "mca": row["mca"], "track": row["track"],
                     "report": ride["report"]})
     return payload
@@ -183,7 +185,8 @@ def params_yaml(study_id: StudyPath, store: StoreDep) -> Response:
 
 @router.get("/studies/{study_id}/best/rsi.csv", responses=NOT_FOUND)
 def rsi_csv(study_id: StudyPath, store: StoreDep, cycle: Cycle = None) -> Response:
-    """The best ride's EE pose on the KUKA RSI cycle (``t[s],x_E[m],…,psi_E[rad]``), re-simulated."""
+    """The best ride's EE pose and axis values on the KUKA RSI cycle (``t[s],x_E[m],…,psi_E[rad],
+    A1[deg],…,A6[deg]``), re-simulated."""
     row = _study(store, study_id)
     best = _best_trial(store, row)
     text = rsi_csv_text(row, best["params"], cycle)

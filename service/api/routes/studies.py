@@ -181,7 +181,8 @@ def get_study(study_id: StudyId, store: StoreDep) -> StudyDetail:
     set, its per-ride results), job and config."""
     row = get_or_404(store, study_id)
     best = store.trial(study_id, row["best_number"]) if row["best_number"] is not None else None
-    return study_detail(row, best["params"] if best else None, best["rides"] if best else None)
+    return study_detail(row, best["params"] if best else None, best["rides"] if best else None,
+                        best.get("drivable") if best else None)
 
 
 @router.get("/studies/{study_id}/trials", response_model=TrialsPage, responses=NOT_FOUND)

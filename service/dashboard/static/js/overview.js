@@ -46,16 +46,20 @@ function cell(table, mca, key, r, c, withThesis) {
   const live = info.status !== "done"
     ? el("span", { class: "badge" }, `${info.status} ${Math.round((100 * info.n_trials) / info.budget)}%`) : null;
   const mfName = table.ride_set ? "worst-ride MF" : "MF";
+  const undrivable = info.drivable === false;
   return el("td", {}, el("a", {
-    class: `cell ${lvl.cls}${table.ride_set ? " ride-set" : ""}`,
+    class: `cell ${lvl.cls}${table.ride_set ? " ride-set" : ""}${undrivable ? " undrivable" : ""}`,
     href: `study.html?id=${encodeURIComponent(info.study_id)}`,
     dataset: { row: r, col: c, mca, scale: key, mf: info.MF, studyId: info.study_id },
     "aria-label": `${mca}, k = ${key}: ${mfName} ${info.MF} (${lvl.name}), study ${info.status}`
+      + (undrivable ? "; the robot cannot drive the best ride" : "")
       + (ref === null ? "" : `; thesis MF ${ref}`),
     title: `study ${shortId(info.study_id)} · cost ${fmt(info.cost)} · k_S ${fmt(info.k_S, 3)} · `
       + `k_S1 ${fmt(info.k_S1, 3)} · `
       + `${info.n_trials}/${info.budget} evaluations`,
   }, el("span", { class: "mf" }, String(info.MF)),
+  undrivable ? el("span", { class: "badge undrivable", title: "the robot (KR 500-1) cannot drive this "
+    + "cell's best ride: out of reach or an axis past its range, speed or acceleration" }, "not drivable") : null,
   info.k_S1 == null ? null : el("span", { class: "ks1", title: "k_S1 = k_S/k (eq. 5.15)" }, `k_S1 ${fmt(info.k_S1, 3)}`),
   refNode,
   delta === null ? null : el("span", { class: `delta ${delta > 0 ? "up" : delta < 0 ? "down" : ""}` },
