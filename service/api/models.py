@@ -158,6 +158,9 @@ class Best(BaseModel):
     at_bounds: list[BoundHit] | None = Field(None, description="searched parameters of the best trial on a "
                                              "search bound, with the widened range (GET /api/studies/{id} "
                                              "only; [] when none)")
+    drivable: bool | None = Field(None, description="the robot (KR 500-1) can drive the best trial's "
+                                  "ride(s): reach, axis ranges, speeds, accelerations (GET "
+                                  "/api/studies/{id} only; null before the robot check existed)")
 
 
 class Job(BaseModel):
@@ -299,6 +302,8 @@ class TableCell(BaseModel):
     status: StudyStatus
     n_trials: int
     budget: int
+    drivable: bool | None = Field(None, description="the robot can drive the best ride (false: the study "
+                                  "found no drivable candidate); null before the robot check existed")
 
 
 class MFTable(BaseModel):
