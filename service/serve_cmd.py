@@ -57,7 +57,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     except Exception as exc:  # noqa: BLE001 - a database that fails its health check: one line, exit 2
         raise InputError(f"--db: the study database {display_url(store.url)} fails its health check: "
                          f"{str(getattr(exc, 'orig', None) or exc).strip().splitlines()[0]}") from None
-    token = os.environ.get("MCATUNE_TOKEN")
+    token, source = os.environ.get("MCATUNE_TOKEN"), "MCATUNE_TOKEN"
     if not token:
         path = default_token_path() if args.token_file is None else args.token_file
         try:
@@ -69,8 +69,10 @@ def cmd_serve(args: argparse.Namespace) -> int:
                   f"  Authorization: Bearer {token}", file=sys.stderr, flush=True)
         else:
             print(f"mcatune: API token read from {path}", file=sys.stderr, flush=True)
+        source = f"the token in {path}"
     try:
-        settings = ApiSettings.from_env(db_url=args.db, token=token, max_budget=args.max_budget,
+        settings = ApiSettings.from_env(db_url=args.db, token=token, token_source=source,
+                                        max_budget=args.max_budget,
                                         max_body_bytes=args.max_body_bytes)
     except SettingsError as exc:
         raise InputError(str(exc)) from None

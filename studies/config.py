@@ -499,8 +499,10 @@ def field_errors(exc: ValidationError, drop: int = 0) -> tuple[FieldError, ...]:
     field: each error's ``loc`` (its first ``drop`` parts left out, e.g. FastAPI's ``body``; union
     members such as ``float`` too) is the field; a FieldError raised in a validator keeps its own.
     Of a union's errors on one field, a broken constraint (``finite_number``) wins over the members
-    whose type did not match."""
+    whose type did not match; when every member's type failed, one line says what is expected:
+    ``expected a number or true/false, got 'abc'``."""
     found: dict[str, list[tuple[bool, str]]] = {}
+    inputs: dict[str, tuple[Any, list[str]]] = {}
     own: dict[str, FieldError] = {}
     for e in exc.errors():
         inner = (e.get("ctx") or {}).get("error")
@@ -509,16 +511,30 @@ def field_errors(exc: ValidationError, drop: int = 0) -> tuple[FieldError, ...]:
             found.setdefault(inner.field, [])
             continue
         loc = ".".join(str(p) for p in e.get("loc", ())[drop:] if not _is_union_member(p)) or "study"
-        found.setdefault(loc, []).append((e.get("type", "").endswith("_type"), e.get("msg", "invalid")))
+        kind = e.get("type", "")
+        found.setdefault(loc, []).append((kind.endswith("_type"), e.get("msg", "invalid")))
+        inputs.setdefault(loc, (e.get("input"), []))[1].append(kind)
     out = []
     for field, errors in found.items():
         if field in own:
             out.append(own[field])
             continue
         constraint = [msg for is_type, msg in errors if not is_type]
-        out.append(FieldError(field, constraint[0] if constraint else
-                              "; ".join(dict.fromkeys(msg for _, msg in errors))))
+        messages = list(dict.fromkeys(msg for _, msg in errors))
+        out.append(FieldError(field, constraint[0] if constraint else messages[0] if len(messages) == 1
+                              else _expected(*inputs[field])))
     return tuple(out)
+
+
+_EXPECTED = {"float_type": "a number", "int_type": "an integer", "bool_type": "true/false",
+             "string_type": "text", "dict_type": "a mapping", "list_type": "a list", "none_type": "null"}
+
+
+def _expected(value: Any, kinds: list[str]) -> str:
+    """One line for a value no member of a union takes: what each member expects, and the value."""
+    wanted = list(dict.fromkeys(_EXPECTED.get(k, k.removesuffix("_type")) for k in kinds))
+    head = ", ".join(wanted[:-1])
+    return f"expected {head + ' or ' if head else ''}{wanted[-1]}, got {value!r}"
 
 
 _TYPE_TAGS = frozenset({"float", "int", "bool", "str", "none", "dict", "list"})

@@ -257,7 +257,8 @@ def test_submit_with_sampler_options_stores_them(client):
     ({"track": "../../etc/passwd.csv"}, "body.track:"),
     ({"plant": "/etc/robot.yaml"}, "body.plant:"),
     ({"sampler_options": {"bogus": 1}}, "sampler_options.bogus:"),
-    ({"sampler": "mvmo-sh", "sampler_options": {"local_search_prob": 2}}, "sampler_options:"),
+    ({"sampler": "mvmo-sh", "sampler_options": {"local_search_prob": 2}},
+     "sampler_options.local_search_prob: must be in [0, 1], got 2"),
     ({"sampler_options": {"fs_fin": {"deep": 1}}}, "body.sampler_options.fs_fin"),
     ({"sampler_options": {"fs_fin": "Infinity"}}, "sampler_options"),
     ({"sampler_options": [1]}, "body.sampler_options:"),
@@ -428,7 +429,7 @@ def test_held_values_the_mca_cannot_run_are_refused_before_any_evaluation(client
     assert r.json()["message"] == "params.T_mpc: 1000000.0 outside its admissible range [0.001, 2.0]", r.text
     r = study(client, mca="ADRN", preset="default", params={"p1_max": 0.5})  # p10 = 0.92 outside
     assert r.status_code == 422, r.text
-    assert r.json()["message"].startswith("params: ADRNParams.p10: 0.92 outside [p1_min, p1_max]"), r.text
+    assert r.json()["message"].startswith("params.p10: 0.92 outside [p1_min, p1_max]"), r.text
 
 
 def test_sweep_queues_one_study_per_cell_and_table(client):

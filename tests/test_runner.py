@@ -249,8 +249,8 @@ def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
     ("sampler_options", {"archive_size": 0}, "sampler_options.archive_size: must be an integer >= 1, got 0"),
     ("sampler_options", {"archive_size": 10**6}, "sampler_options.archive_size: at most 1000"),
     ("sampler_options", {"fs_fin": float("inf")}, "sampler_options.fs_fin: Input should be a finite number"),
-    ("sampler_options", {"fs_fin": {"a": 1}}, "sampler_options.fs_fin: Input should be a valid boolean; "
-     "Input should be a valid integer; Input should be a valid number"),
+    ("sampler_options", {"fs_fin": {"a": 1}}, "sampler_options.fs_fin: expected true/false, an integer, a "
+     "number, text or a list, got {'a': 1}"),
     ("sampler_options", [1, 2], "sampler_options: Input should be a valid dictionary"),
     ("params", {"nope": 1}, r"params.nope: not a parameter of ZyRo \(known: c, gamma"),
     ("params", {"k": 0.5}, "params.k: the outer scale is not an MCA parameter; use scale"),

@@ -69,7 +69,10 @@ def test_the_same_bad_study_gets_the_same_field_and_message_from_cli_and_api(cli
 def test_loosely_typed_values_are_422_naming_the_field(client, over, field):
     r = client.post("/api/studies", json={**BASE, **over}, headers=AUTH)
     assert r.status_code == 422, r.text
-    assert r.json()["message"].startswith(f"{field}: Input should be a valid"), r.text
+    union = field == "body.params.q1"  # a number or true/false: one line naming both
+    expected = f"{field}: expected a number or true/false, got '1'" if union else \
+        f"{field}: Input should be a valid"
+    assert r.json()["message"].startswith(expected), r.text
     assert client.get("/api/studies").json()["total"] == 0
 
 

@@ -125,20 +125,20 @@ class ADRNParams:
         for f in fields(self):
             v = getattr(self, f.name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ADRNParameterError(f"must be a finite number, got {v!r}", field=f"ADRNParams.{f.name}")
+                raise ADRNParameterError(f"must be a finite number, got {v!r}", field=f.name)
             lo, hi = f.metadata.get("limits", (-math.inf, math.inf))
             if not lo <= v <= hi:
                 raise ADRNParameterError(f"{v} outside its admissible range "
-                                         f"[{lo}, {hi}]", field=f"ADRNParams.{f.name}")
+                                         f"[{lo}, {hi}]", field=f.name)
         for name in ("tilt_rate_limit", "tilt_angle_limit"):
             if not getattr(self, name) > 0:
                 raise ADRNParameterError(f"must be > 0, got {getattr(self, name)!r}",
-                                         field=f"ADRNParams.{name}")
+                                         field=name)
         for i in (1, 2, 3):
             lo, p0, hi = (getattr(self, f"p{i}_min"), getattr(self, f"p{i}0"), getattr(self, f"p{i}_max"))
             if not lo <= p0 <= hi:
                 raise ADRNParameterError(f"{p0} outside [p{i}_min, p{i}_max] = "
-                                         f"[{lo}, {hi}]", field=f"ADRNParams.p{i}0")
+                                         f"[{lo}, {hi}]", field=f"p{i}0")
 
 
 def adaptation_cost(p: ADRNParams, a_dy, a_Sy, phi_dot_d, phi_dot, S_y, v_y, phi, p1, p2, p3):

@@ -50,8 +50,20 @@ def field_error_response(exc: McatuneError) -> JSONResponse:
     return problem(status, [{"loc": ["body", *name.split(".")], "msg": msg, "type": "value_error"}], msg)
 
 
+def json_error_message(doc: str | bytes, pos: int, what: str) -> str:
+    """``body: not valid JSON at line 2, column 5 (character 13): Expecting value`` for a body that
+    does not parse (FastAPI reports only the character offset)."""
+    text = doc.decode("utf-8", "replace") if isinstance(doc, bytes) else str(doc)
+    line = text.count("\n", 0, pos) + 1
+    column = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    return f"body: not valid JSON at line {line}, column {column} (character {pos}): {what}"
+
+
 def _validation_message(exc: RequestValidationError) -> str:
     """``body.budget: Input should be ...`` of the first field (union members left out of the path)."""
+    first = exc.errors()[0] if exc.errors() else {}
+    if first.get("type") == "json_invalid" and isinstance(exc.body, (str, bytes)):
+        return json_error_message(exc.body, int(first["loc"][-1]), (first.get("ctx") or {}).get("error", ""))
     errors = field_errors(exc)
     if not errors:
         return "body: invalid"

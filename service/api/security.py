@@ -68,7 +68,7 @@ async def require_token(settings: Annotated[ApiSettings, Depends(get_settings)],
     """The dependency of every write: lets a request through only with ``Authorization: Bearer <token>``
     (``async``: a constant-time compare, no I/O, so no thread-pool hop)."""
     if credentials is None or credentials.scheme.lower() != "bearer":
-        raise HTTPException(401, "Authorization: missing bearer token (writes need MCATUNE_TOKEN)",
+        raise HTTPException(401, f"Authorization: missing bearer token (writes need {settings.token_source})",
                             headers={"WWW-Authenticate": "Bearer"})
     if not secrets.compare_digest(credentials.credentials.encode(), (settings.token or "").encode()):
         raise HTTPException(401, "Authorization: invalid bearer token",

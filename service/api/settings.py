@@ -76,6 +76,8 @@ class ApiSettings(BaseSettings):
 
     db_url: str | None = Field(None, validation_alias=AliasChoices("db_url", ENV_NAMES["db_url"]))
     token: str | None = Field(None, validation_alias=AliasChoices("token", ENV_NAMES["token"]))
+    token_source: str = "MCATUNE_TOKEN"
+    """Where the token came from, as a 401 names it (``mcatune serve``: the token file's path)."""
     max_body_bytes: PositiveInt = 1 << 20
     max_csv_bytes: PositiveInt = 256 << 10
     max_budget: Annotated[int, Field(ge=1, le=MAX_BUDGET)] = 100_000
