@@ -80,10 +80,10 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
             params = parameter_preset(spec, preset)
     try:
         tr = get_track(track) if isinstance(track, str) else track
-    except OSError as exc:
-        raise FieldError("track", str(exc)) from None
+    except McatuneError as exc:
+        raise exc.within("track") from None
     try:
         pl = plant if isinstance(plant, PlantProfile) else load_plant_profile(plant)
-    except OSError as exc:
-        raise FieldError("plant", str(exc)) from None
+    except McatuneError as exc:
+        raise exc.within("plant") from None
     return score(spec, params, tr, k, pl, criteria.get_profile(profile), preset=preset or "custom")

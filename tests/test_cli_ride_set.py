@@ -76,7 +76,7 @@ def test_mf_first_drops_the_exponential_penalties(capsys):
     (("--tracks", "s-curve,corner", "--aggregate", "q1.5"), "error: q: Input should be less than 1"),
     (("--tracks", "s-curve,s-curve"), "error: tracks.1: 's-curve' is listed twice"),
     (("--tracks", "s-curve,nope"), "error: tracks.1: unknown track 'nope'"),
-    (("--tracks", "s-curve,missing.csv"), "error: tracks.1: [Errno 2] No such file"),
+    (("--tracks", "s-curve,missing.csv"), "error: tracks.1: no such file missing.csv"),
 ])
 def test_bad_ride_set_input_exits_2_naming_the_field_and_stores_nothing(capsys, tmp_path, argv, message):
     db = f"sqlite:///{tmp_path / 'rs.db'}"

@@ -86,8 +86,8 @@ def test_track_csv_and_params_file(capsys, tmp_path):
     (["--mca", "zyro", "--scale", "1.6"], "scale"),
     (["--mca", "zyro", "--preset", "bogus"], "unknown preset"),
     (["--mca", "zyro", "--track", "no-such-track"], "no-such-track"),
-    (["--mca", "all", "--track", "no-such-file.csv"], "track: [Errno 2] No such file"),
-    (["--mca", "zyro", "--plant", "no-such-plant.yaml"], "plant: [Errno 2] No such file"),
+    (["--mca", "all", "--track", "no-such-file.csv"], "track: no such file no-such-file.csv"),
+    (["--mca", "zyro", "--plant", "no-such-plant.yaml"], "plant: no such file no-such-plant.yaml"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, argv, needle):
     code, out, err = run_cli(capsys, "simulate", *argv)
