@@ -36,10 +36,18 @@ def _store(args: argparse.Namespace, create: bool = True):
 def _backend(args: argparse.Namespace):
     from tuner.backends import make_backend
 
-    workers = 1 if args.backend == "sequential" else args.workers
-    if workers < 1:
-        raise InputError(f"--workers: must be a positive integer, got {args.workers}")
+    workers = 1 if args.backend == "sequential" else _workers(args)
     return make_backend(args.backend, workers, address=getattr(args, "ray_address", None))
+
+
+def _workers(args: argparse.Namespace) -> int:
+    """``--workers``, checked by the backends' rule (:func:`tuner.backends.check_workers`)."""
+    from tuner.backends import check_workers
+
+    try:
+        return check_workers(args.workers)
+    except McatuneError as exc:
+        raise InputError(exc.message, field="--workers") from None
 
 
 def _progress_bar(args: argparse.Namespace, total: int, desc: str):
@@ -62,8 +70,7 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
     """The study of the command's arguments, validated as every face validates one (``Study``)."""
     from studies.config import Study
 
-    if args.workers < 1:
-        raise InputError(f"--workers: must be a positive integer, got {args.workers}")
+    _workers(args)
     params = {}
     if getattr(args, "params", None):
         from service.simulation import read_params_file

@@ -4,10 +4,15 @@ budget, seed).
 
 Every bound is an annotated type here (``Scale``, ``Budget``, ``Seed`` ...), used by every face.
 Types are strict (``"budget": true``, ``"budget": "5"`` and ``"scale": "0.4"`` are refused), text
-fields refuse NUL characters. :meth:`Study.from_mapping` validates once: the types and bounds by
-pydantic, then the checks against the MCA, preset, track, plant and sampler; the first bad field
-is raised as a :class:`StudyConfigError` (a :class:`~mcas.errors.FieldError`: ``.field`` and
-``.message`` as data). The study's :class:`TuningProblem` is built during that validation, once.
+fields refuse NUL characters.
+
+A :class:`Study` is a record: what the user asked for, with its ``schema_version``, serialisable,
+doing no I/O. :meth:`Study.submit` is the one validation of a new study: the types and bounds by
+pydantic, then the rules against the MCA, preset, track, plant and sampler (each rule one function
+below, called by every face through ``submit``); the first bad field is raised as a
+:class:`StudyConfigError` (a :class:`~mcas.errors.FieldError`: ``.field`` and ``.message`` as
+data). :meth:`Study.stored` reads a stored record: migrated (:func:`migrate`), never validated again.
+:meth:`Study.resolve` reads the files and builds the :class:`TuningProblem` and ride set, once.
 """
 
 from __future__ import annotations

@@ -98,7 +98,8 @@ def _failed_chunk(chunk: Sequence[Mapping[str, Any]], exc: BaseException) -> lis
     return [failed_evaluation(p, f"worker error: {type(exc).__name__}: {exc}") for p in chunk]
 
 
-def _check_workers(workers: Any) -> int:
+def check_workers(workers: Any) -> int:
+    """The one rule on a worker count (every backend, the CLI's ``--workers``): a positive integer."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise BackendError(f"must be a positive integer, got {workers!r}", field="workers")
     return workers
@@ -179,8 +180,8 @@ class ChunkedBackend(Backend):
     (``chunks_per_worker`` per worker), each chunk evaluated in one call with ``blas_threads``."""
 
     def __init__(self, workers: int, chunks_per_worker: int, blas_threads: int | None) -> None:
-        self.workers = _check_workers(workers)
-        self.chunks_per_worker = _check_workers(chunks_per_worker)
+        self.workers = check_workers(workers)
+        self.chunks_per_worker = check_workers(chunks_per_worker)
         self.blas_threads = blas_threads
 
     def _chunked(self, items: list[Any]) -> list[list[Any]]:

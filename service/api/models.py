@@ -4,7 +4,7 @@ The study bodies are the study model's own fields (``studies.config.StudyCell`` 
 ``RideSetFields``: strict types, every bound defined there); the bounds that depend on the
 server's :class:`ApiSettings` (budget, workers, batch size, sweep cells) are narrowed by
 :func:`build_models`, so ``/openapi.json`` states the limits in force.  The checks against the
-MCA, preset and sampler run once, in ``Study.from_mapping``; its ``FieldError`` is a 422.
+MCA, preset and sampler run once, in ``Study.submit``; its ``FieldError`` is a 422.
 
 No ``from __future__ import annotations`` here: the request models are classes local to
 :func:`build_models`, and FastAPI must see their annotations as objects.

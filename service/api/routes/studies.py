@@ -2,7 +2,7 @@
 fetch the best ride, cancel, resume; sweeps (one queued study per MCA × scale cell); the MF table.
 
 The API never optimises: ``POST /api/studies`` validates the body once, through
-``Study.from_mapping`` (whose ``FieldError`` names the field), and stores a queued job;
+``Study.submit`` (whose ``FieldError`` names the field), and stores a queued job;
 ``mcatune worker`` processes lease it.  :data:`router` holds the routes whose inputs do not
 depend on the settings; :func:`write_router` the two submissions, whose bodies carry the
 server's limits (``build_models``).
