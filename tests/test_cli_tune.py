@@ -129,7 +129,7 @@ def test_mpc_on_a_ride_it_cannot_run_is_refused_before_the_budget(capsys, tmp_pa
 
 
 @pytest.mark.parametrize(("content", "flags", "message"), [
-    (None, [], "--params: params file"),
+    (None, [], "--params: no such file"),
     ("T_mpc: [0.1\n", [], "not valid YAML/JSON"),
     ("- 0.1\n", [], "expected a mapping"),
     ("T_mpc: 0.1\nbogus: 1\n", [], "error: params.bogus: not a parameter of MPC"),

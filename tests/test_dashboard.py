@@ -263,7 +263,7 @@ def test_study_track_is_the_studys_own_track(client_and_study, tmp_path):
     own = client.get(f"/api/dashboard/studies/{sid}/track").json()
     assert own == client.get("/api/dashboard/tracks/s-curve").json()
     path = write_track_csv(get_track("lane-change"), tmp_path / "ride.csv")
-    config = Study(mca="CLRN", budget=2, scale=0.5, track=str(path))
+    config = Study.submit({"mca": "CLRN", "budget": 2, "scale": 0.5, "track": str(path)})  # reads the file
     csv_sid = store.create_study(config.store_fields(), config.as_dict())
     path.unlink()
     track = client.get(f"/api/dashboard/studies/{csv_sid}/track").json()
