@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from mcas.errors import McatuneError
 from mcas.tracks import get_track, write_track_csv
 from tuner.backends import ProcessPoolBackend, SequentialBackend
 from tuner.cost import Evaluation, TuningProblemError, evaluate, failed_evaluation
@@ -91,7 +92,7 @@ def test_csv_ride_is_read_once_and_a_bad_set_names_the_field(problem, tmp_path):
         RideSet.from_tracks(problem, ["s-curve", "s-curve"])
     with pytest.raises(TuningProblemError, match="tracks"):
         RideSet.from_tracks(problem, [])
-    with pytest.raises(TuningProblemError, match="tracks: nope.csv"):
+    with pytest.raises(McatuneError, match="^tracks.0: no such file nope.csv$"):
         RideSet.from_tracks(problem, ["nope.csv"])
 
 

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from mcas.errors import McatuneError
 from mcas.errors import names as _names
 from mcas.tracks import csv_snapshot
 from tuner.backends import Backend
@@ -153,11 +154,11 @@ class RideSet:
                     scales: Sequence[float] = (), feasibility: str = "every-ride") -> RideSet:
         """A ride set of built-in track names and CSV paths (each CSV file read once, here)."""
         rides = []
-        for name in tracks:
+        for i, name in enumerate(tracks):
             try:
                 rides.append((name, csv_snapshot(name)))
-            except OSError as exc:
-                raise TuningProblemError(f"{name}: {exc.strerror or exc}", field="tracks") from None
+            except McatuneError as exc:
+                raise exc.within(f"tracks.{i}") from None
         return cls(problem=problem, rides=tuple(rides), aggregate=aggregate, scales=tuple(scales),
                    feasibility=feasibility)
 
