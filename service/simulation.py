@@ -90,19 +90,19 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
             params = parameter_preset(spec, preset)
     try:
         tr = get_track(track) if isinstance(track, str) else track
-    except OSError as exc:
-        raise FieldError("track", str(exc)) from None
+    except McatuneError as exc:
+        raise exc.within("track") from None
     try:
         pl = plant if isinstance(plant, PlantProfile) else load_plant_profile(plant)
-    except OSError as exc:
-        raise FieldError("plant", str(exc)) from None
+    except McatuneError as exc:
+        raise exc.within("plant") from None
     if scale_criterion not in SCALE_CRITERIA:
         raise FieldError("scale_criterion",
                          f"must be one of {names(SCALE_CRITERIA)}, got {scale_criterion!r}")
     try:
         prof = study_profile(profile, scale_criterion)
-    except (ValueError, KeyError) as exc:
-        raise FieldError("criteria", str(exc).strip("'\"")) from None
+    except McatuneError as exc:
+        raise exc.within("criteria") from None
     return score(spec, params, tr, k, pl, prof, preset=preset or "custom")
 
 
