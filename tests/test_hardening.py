@@ -735,3 +735,25 @@ def test_a_worker_waits_a_bounded_time_then_exits_2(tmp_path):
     assert worker.returncode == 2 and time.monotonic() - t0 < 60, err
     assert err.strip().splitlines()[-1].startswith("mcatune: error: --db: ") and "no such file" in err, err
     assert not (tmp_path / "never.db").exists()
+
+
+BLAS_REPORT = """
+import json, sys
+from service.cli import main
+code = main(["simulate", "--mca", "ZyRo", "--scale", "0.4", "--json"])
+from threadpoolctl import threadpool_info
+pools = [(p["internal_api"], p["num_threads"]) for p in threadpool_info() if p["user_api"] == "blas"]
+print(json.dumps(pools), file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def test_a_cli_process_runs_blas_single_threaded():
+    env = {k: v for k, v in _env().items() if not k.endswith(("_NUM_THREADS", "_MAXIMUM_THREADS"))}
+    p = subprocess.run([os.sys.executable, "-c", BLAS_REPORT], env=env, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    import json
+
+    pools = json.loads(p.stderr.strip().splitlines()[-1])
+    assert pools and all(n == 1 for _, n in pools), pools
