@@ -1,7 +1,10 @@
 """The ``mcatune`` command line (SPEC §8).
 
 Bad input (unknown MCA, scale outside (0, 1.5], bad CSV, unknown preset, bad
-parameter file) exits with code 2 and a one-line message naming the field.
+parameter file: a :class:`~mcas.errors.McatuneError`) exits with code 2 and a one-line message
+naming the field. Any other exception is a bug: one line "internal error, please report it" with an
+id, exit code 70 (``EX_SOFTWARE``), the traceback in a log file named there (and on stderr with
+``MCATUNE_DEBUG=1``).
 """
 
 from __future__ import annotations
@@ -14,17 +17,20 @@ import sys
 import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 
+from mcas.errors import McatuneError
 from service import formatting
-from service.cli_common import InputError, Interrupted, dump_json
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from mcas.registry import mca_names
-    from service.simulation import score_ride
+    from service.simulation import other_scale_rule, score_ride
 
     if args.preset and args.params:
         raise InputError("--preset and --params are mutually exclusive")
+    cycle = rsi_cycle(args.rsi_cycle, "--export", args.export)
     if args.tracks:
         from service.ride_set_cmd import simulate_rides
         return simulate_rides(args)
@@ -32,11 +38,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if len(names) > 1 and (args.plot or args.export or args.params):
         raise InputError("--plot, --export and --params need a single --mca")
     rides, not_run = [], {}
+    announce_compile()
     for name in names:
         try:
             rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,
-                                    track=args.track, plant=args.plant, profile=args.criteria))
-        except ValueError as exc:
+                                    track=args.track, plant=args.plant, profile=args.criteria,
+                                    scale_criterion=args.scale_criterion))
+        except McatuneError as exc:
             if len(names) == 1:
                 raise
             not_run[name] = str(exc).splitlines()[0]  # e.g. MPC's T_mpc on a 100 Hz ride
@@ -50,15 +58,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                   title=f"{r.spec.name} on {r.track.name}, k = {r.k}, MF = {r.report.MF}")
     if args.export:
         from mcas.plant.rsi_export import write_rsi_csv
-        write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
+        write_rsi_csv(rides[0].motion, args.export, cycle=cycle)
+    others = [other_scale_rule(r, args.criteria) for r in rides]
     if args.json:
-        payload = [r.as_dict() for r in rides] + [{"mca": m, "scale": args.scale, "error": e}
-                                                  for m, e in not_run.items()]
+        payload = [{**r.as_dict(), "scale_criterion": args.scale_criterion, "other_scale_criterion": o}
+                   for r, o in zip(rides, others, strict=True)]
+        payload += [{"mca": m, "scale": args.scale, "error": e} for m, e in not_run.items()]
         print(dump_json(payload if len(names) > 1 else payload[0]))
     elif len(names) == 1:
-        print(formatting.ride_report(rides[0]))
+        print(formatting.ride_report(rides[0], others[0]))
     else:
-        print(formatting.comparison_table(rides))
+        print(formatting.comparison_table(rides, others))
         for name, error in not_run.items():
             print(f"not run: {name}: {error}")
         n = len({a for r in rides for a in r.as_dict()["assumptions"]})
@@ -103,15 +113,21 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plant", default=None, metavar="FILE", help="plant profile YAML "
                                                                    "(default: packaged Robocoaster)")
     sim.add_argument("--criteria", default="default", help="criteria profile (default: Tab. 5.9)")
+    sim.add_argument("--scale-criterion", default="k_S1", choices=("k_S1", "k_S"),
+                     help="what C4* judges: k_S1 = k_S/k in [0.9, 1], as mcatune table and every fixed-k "
+                          "study (default), or k_S in [k_S_min, k_S_max] (Tab. 5.9); the output gives the "
+                          "MF under the other one too")
     sim.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     sim.add_argument("--plot", default=None, metavar="OUT.png", help="write the Fig. 5.15 panels")
     sim.add_argument("--export", default=None, metavar="OUT.csv", help="write the EE trajectory at the "
                                                                        "KUKA RSI rate")
-    sim.add_argument("--rsi-cycle", type=float, default=0.012, help="RSI cycle in s (0.012 or 0.004)")
+    sim.add_argument("--rsi-cycle", type=float, default=None, help="with --export: RSI cycle in s, 0.012 "
+                                                                   "(default) or 0.004")
     sim.set_defaults(func=cmd_simulate)
 
-    from service import analyze_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
+    from service import analyze_cmd, mcas_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
 
+    mcas_cmd.register(sub)
     studies_cmd.register(sub)
     ride_set_cmd.register(sub)
     analyze_cmd.register(sub)
@@ -175,13 +191,39 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mcatune: interrupted", file=sys.stderr)
         return 130
-    except (InputError, ValueError, FileNotFoundError) as exc:
+    except McatuneError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         print(f"mcatune: error: {msg}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # `mcatune ... | head`: the reader left; exit quietly like other CLI tools
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
         return 141
+    except Exception as exc:  # noqa: BLE001 - a bug: one line with an id, the traceback in a file
+        return _internal_error(exc)
+
+
+EX_SOFTWARE = 70
+"""Exit code of an internal error (sysexits.h), distinct from bad input's 2."""
+
+
+def _internal_error(exc: Exception) -> int:
+    """Report a bug without a traceback on the terminal: an id, and where its traceback was logged."""
+    import tempfile
+    import traceback
+    import uuid
+
+    error_id = uuid.uuid4().hex[:12]
+    text = "".join(traceback.format_exception(exc))
+    where = Path(os.environ.get("MCATUNE_LOG_DIR") or tempfile.gettempdir()) / f"mcatune-error-{error_id}.log"
+    try:
+        where.write_text(f"mcatune {_version()} internal error {error_id}\n{text}")
+        logged = f"traceback in {where}"
+    except OSError:
+        logged = "set MCATUNE_DEBUG=1 to see the traceback"
+    if os.environ.get("MCATUNE_DEBUG"):
+        print(text, file=sys.stderr, end="")
+    print(f"mcatune: internal error, please report it (id {error_id}; {logged})", file=sys.stderr)
+    return EX_SOFTWARE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -50,7 +50,7 @@ from sqlalchemy import (
 )
 from sqlalchemy.engine import Connection, make_url
 
-from mcas.errors import names
+from mcas.errors import FieldError, names
 from studies import track_texts
 from studies.schema import (
     PENALTY_COLUMNS,
@@ -75,7 +75,12 @@ QUICK_CHECK_EVERY_S = 30.0
 client make the server read the whole file on every request)."""
 SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key", "idempotency_hash"))
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
-SUMMARY_SELECT = select(*SUMMARY_COLUMNS)
+KIND_COLUMNS = (study.c.config["scales"].label("config_scales"),
+                study.c.config["track_csv"].label("config_track_csv"),
+                study.c.config["tracks_csv"].label("config_tracks_csv"))
+"""The few configuration fields that tell a list row's kind of study apart (``studies.kind``), read in SQL
+so a list never loads the configurations."""
+SUMMARY_SELECT = select(*SUMMARY_COLUMNS, *KIND_COLUMNS)
 STUDY_COUNT = select(func.count()).select_from(study)
 """Built once: constructing a select of 20 columns costs more than SQLite running it."""
 VERSION_TABLE = table("mcatune_alembic_version", column("version_num"))
@@ -409,7 +414,7 @@ class Store:
 
     def _page(self, q, sweep_id: str | None, status: str | None, offset: int, limit: int | None):
         if offset < 0 or (limit is not None and limit < 0):
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+            raise FieldError("offset", f"must be >= 0, got {offset}/{limit}")
         q = self._filtered(q, sweep_id, status).order_by(study.c.created_at, study.c.id)
         return q.offset(offset).limit(limit) if offset or limit is not None else q
 
@@ -425,7 +430,7 @@ class Store:
     def set_status(self, study_id: str, status: str, error: str | None = None,
                    conn: Connection | None = None) -> None:
         if status not in STUDY_STATUSES:
-            raise ValueError(f"status: must be one of {names(STUDY_STATUSES)}, got {status!r}")
+            raise FieldError("status", f"must be one of {names(STUDY_STATUSES)}, got {status!r}")
         stmt = update(study).where(study.c.id == study_id).values(status=status, error=error,
                                                                    updated_at=now())
         if conn is not None:
@@ -451,7 +456,8 @@ class Store:
                     row = {"study_id": study_id, "batch": tr.get("batch", batch), "created_at": t}
                     row.update({k: tr.get(k) for k in ("number", "params", "status", "error", "cost",
                                                        "MF", "G1", "G2", "G3", "G4", "k_S", "k_a",
-                                                       "e_f_sh", "runtime_s", "rides", *PENALTY_COLUMNS)})
+                                                       "e_f_sh", "runtime_s", "rides", "drivable",
+                                                       *PENALTY_COLUMNS)})
                     row["feasible"] = bool(tr.get("feasible", False))
                     rows.append(row)
                 conn.execute(insert(trial), rows)
@@ -493,7 +499,7 @@ class Store:
     def trials_page(self, study_id: str, offset: int = 0, limit: int = 100) -> list[dict[str, Any]]:
         """Trials ``offset .. offset + limit - 1`` in trial-number order (the REST API's paging)."""
         if offset < 0 or limit < 0:
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+            raise FieldError("offset", f"must be >= 0, got {offset}/{limit}")
         with self.engine.connect() as conn:
             rows = conn.execute(select(trial).where(trial.c.study_id == study_id)
                                 .order_by(trial.c.number).offset(offset).limit(limit)).mappings()

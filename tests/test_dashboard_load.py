@@ -3,7 +3,7 @@
 The database is seeded directly through ``Store.write_batch`` (84 done studies of 2000 trials);
 then ``mcatune serve`` runs on it and Chromium loads the overview until the heatmap is rendered.
 The numbers go to ``overview_load.json`` in the test output directory (``$MCATUNE_TEST_OUTPUT``)
-and are reported in benchmarks/RESULTS.md.  No timing assertion by default (timings depend on
+and are reported in docs/results/hardening.md.  No timing assertion by default (timings depend on
 the machine); set ``MCATUNE_OVERVIEW_LOAD_LIMIT_S`` to enforce a limit on the first load.
 """
 
@@ -16,7 +16,7 @@ import time
 import numpy as np
 from dashboard_live import Server, browser_or_skip, launch_chromium, new_page, output_dir
 
-from studies.config import StudyConfig
+from studies.config import Study
 
 SCALES = (0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
@@ -30,7 +30,7 @@ def seed_full_grid(url: str, n_trials: int = 2000) -> int:
     rng = np.random.default_rng(0)
     n = 0
     for mca in mca_names():
-        base = StudyConfig(mca=mca, budget=n_trials, scale=0.4, seed=0)
+        base = Study(mca=mca, budget=n_trials, scale=0.4, seed=0)
         for k in SCALES:
             sid = store.create_study({**base.store_fields(), "scale": k}, {**base.as_dict(), "scale": k})
             store.lease_job("seed", 600.0, study_id=sid)

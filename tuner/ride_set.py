@@ -49,7 +49,8 @@ AGGREGATES = ("worst", "mean", "q<p>")
 """Aggregate names: worst ride, mean, or a quantile ``q0.9`` with 0 < p < 1."""
 
 RIDE_SET_ASSUMPTIONS = (
-    "ride set: feasible = G1 on every ride; MF and each G bit = the worst ride's; J_k aggregated like "
+    "ride set: feasible = G1 and drivable on every ride (feasibility 'mf': drivable on every ride); "
+    "drivable = every ride's; MF and each G bit = the worst ride's; J_k aggregated like "
     "the cost; k_S, k_a, e*_f,sh = those of the ride with the highest cost; a failed ride fails the "
     "candidate",
 )
@@ -78,8 +79,8 @@ def parse_aggregate(name: str) -> tuple[str, float | None]:
             p = math.nan
         if 0 < p < 1:
             return "quantile", p
-    raise TuningProblemError(f"aggregate: expected 'worst', 'mean' or a quantile 'q<p>' with 0 < p < 1 "
-                             f"(e.g. 'q0.75'), got {name!r}")
+    raise TuningProblemError(f"expected 'worst', 'mean' or a quantile 'q<p>' with 0 < p < 1 "
+                             f"(e.g. 'q0.75'), got {name!r}", field="aggregate")
 
 
 def aggregate(values: Sequence[float], name: str) -> float:
@@ -108,9 +109,10 @@ class RideSet:
     ``track`` is not used.  ``scales`` (optional) scores every ride at each of these fixed outer
     scales k instead of the problem's one (a preset meant for several k); the items are then
     named ``ride@k``.  ``feasibility`` "every-ride" (default): a candidate is feasible when G1 holds on
-    every ride, and the samplers rank feasible candidates first; "mf": every candidate counts as
-    feasible and G1 acts through MF alone (MF < 8 without it), so an MF-first cost can trade G1 on
-    one ride against MF on the others instead of taking any G1-feasible candidate first.
+    every ride and the robot can drive each, and the samplers rank feasible candidates first; "mf":
+    every drivable candidate counts as feasible and G1 acts through MF alone (MF < 8 without it), so
+    an MF-first cost can trade G1 on one ride against MF on the others instead of taking any
+    G1-feasible candidate first.
     """
 
     problem: TuningProblem
@@ -121,24 +123,26 @@ class RideSet:
 
     def __post_init__(self) -> None:
         if not isinstance(self.problem, TuningProblem):
-            raise TuningProblemError(f"problem: expected a TuningProblem, got {type(self.problem).__name__}")
+            raise TuningProblemError(f"expected a TuningProblem, got {type(self.problem).__name__}",
+                                     field="problem")
         parse_aggregate(self.aggregate)
         if self.feasibility not in FEASIBILITY:
-            raise TuningProblemError(f"feasibility: expected one of {_names(FEASIBILITY)}, "
-                                     f"got {self.feasibility!r}")
+            raise TuningProblemError(f"expected one of {_names(FEASIBILITY)}, "
+                                     f"got {self.feasibility!r}", field="feasibility")
         rides = tuple((str(name), csv) for name, csv in self.rides)
         if not rides:
-            raise TuningProblemError("tracks: a ride set needs at least one track")
+            raise TuningProblemError("a ride set needs at least one track", field="tracks")
         names = [name for name, _ in rides]
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
-            raise TuningProblemError(f"tracks: {dupes[0]!r} is listed twice")
+            raise TuningProblemError(f"{dupes[0]!r} is listed twice", field="tracks")
         object.__setattr__(self, "rides", rides)
         scales = tuple(float(k) for k in self.scales)
         if scales and self.problem.tunes_scale:
-            raise TuningProblemError("scales: the problem searches the outer scale k; give no scales")
+            raise TuningProblemError("the problem searches the outer scale k; give no scales", field="scales")
         if any(not (math.isfinite(k) and k > 0) for k in scales) or len(set(scales)) < len(scales):
-            raise TuningProblemError(f"scales: expected distinct positive outer scales, got {list(scales)}")
+            raise TuningProblemError(f"expected distinct positive outer scales, got {list(scales)}",
+                                     field="scales")
         object.__setattr__(self, "scales", scales)
         items = [(name, csv, k) for k in (scales or (self.problem.scale,)) for name, csv in rides]
         object.__setattr__(self, "_problems", tuple(
@@ -155,7 +159,7 @@ class RideSet:
             try:
                 rides.append((name, csv_snapshot(name)))
             except OSError as exc:
-                raise TuningProblemError(f"tracks: {name}: {exc.strerror or exc}") from None
+                raise TuningProblemError(f"{name}: {exc.strerror or exc}", field="tracks") from None
         return cls(problem=problem, rides=tuple(rides), aggregate=aggregate, scales=tuple(scales),
                    feasibility=feasibility)
 
@@ -204,11 +208,13 @@ def combine(params: Mapping[str, Any], rides: Sequence[tuple[str, Evaluation]], 
     worst = evs[int(np.argmax(costs))]
     G = tuple(min(ev.G[i] for ev in evs) for i in range(4)) if all(ev.G for ev in evs) else None
     penalties = {f"J_{key}": aggregate([ev.penalties[f"J_{key}"] for ev in evs], how) for key in PENALTY_KEYS}
+    drivable = None if any(ev.drivable is None for ev in evs) else all(ev.drivable for ev in evs)
+    blocked = any(ev.drivable is False and ev.drivable_required for ev in evs)
     return Evaluation(params=dict(params), cost=aggregate(costs, how),
-                      feasible=feasibility == "mf" or all(ev.feasible for ev in evs),
+                      feasible=not blocked if feasibility == "mf" else all(ev.feasible for ev in evs),
                       MF=min(ev.MF for ev in evs), G=G, penalties=penalties, k=k, k_S=worst.k_S,
                       k_a=worst.k_a, e_f_sh=worst.e_f_sh, status="ok", error=None, runtime_s=runtime,
-                      rides=tuple(rides))
+                      rides=tuple(rides), drivable=drivable)
 
 
 def evaluate_rides(ride_set: RideSet, params_list: Sequence[Mapping[str, Any]],
@@ -243,7 +249,8 @@ class RideSetBackend(Backend):
 
     def map(self, problem: TuningProblem, params_list: Sequence[Mapping[str, Any]]) -> list[Evaluation]:
         if problem != self.ride_set.problem:
-            raise TuningProblemError("problem: a RideSetBackend evaluates its ride set's problem only")
+            raise TuningProblemError("a RideSetBackend evaluates its ride set's problem only",
+                                     field="problem")
         return [r.aggregate for r in evaluate_rides(self.ride_set, params_list, self.inner)]
 
     def close(self) -> None:

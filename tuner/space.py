@@ -17,13 +17,19 @@ from typing import Any
 
 import numpy as np
 
-from mcas.errors import names
+from mcas.errors import McatuneError, names
 
 UNIT_TOLERANCE = 1e-9
 """How far outside [0, 1] a unit coordinate may stray (round-off) before it is an error."""
 
 
-class SearchSpaceError(ValueError):
+BOUND_TOLERANCE = 1e-3
+"""A value is *on a bound* when its unit coordinate is within this of 0 or 1 (0.1 % of the range; of
+the log range for a log variable): MVMO's boundary snap puts a variable exactly there, so a best
+trial resting on one says the optimum may lie outside the range (mcatune decision)."""
+
+
+class SearchSpaceError(McatuneError):
     """Invalid parameter definition or parameter values; the message names the parameter."""
 
 
@@ -80,7 +86,8 @@ class SearchSpace:
         seen: set[str] = set()
         for p in params:
             if not isinstance(p, Param):
-                raise SearchSpaceError(f"SearchSpace.params: expected Param, got {type(p).__name__} ({p!r})")
+                raise SearchSpaceError(f"expected Param, got {type(p).__name__} ({p!r})",
+                                       field="SearchSpace.params")
             if p.name in seen:
                 raise SearchSpaceError(f"param {p.name!r}: duplicate parameter name")
             seen.add(p.name)
@@ -135,6 +142,25 @@ class SearchSpace:
         lo, hi, is_log, _ = self._bounds()
         X = np.where(is_log, np.log(np.where(is_log, X, 1.0)), X)
         return np.clip((X - lo) / (hi - lo), 0.0, 1.0)
+
+    def bound_hits(self, values: Mapping[str, Any],
+                   tol: float = BOUND_TOLERANCE) -> tuple[tuple[Param, str], ...]:
+        """(parameter, ``"low"`` or ``"high"``) of each value of ``values`` (others ignored) whose unit
+        coordinate is within ``tol`` of 0 or 1 (:data:`BOUND_TOLERANCE`); values outside the range count
+        as on the nearer bound."""
+        hits = []
+        for p in self.params:
+            v = values.get(p.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                continue
+            a, b = p._span
+            x = ((math.log(v) if v > 0 else -math.inf) if p.log else float(v)) - a
+            x /= b - a
+            if x <= tol:
+                hits.append((p, "low"))
+            elif x >= 1.0 - tol:
+                hits.append((p, "high"))
+        return tuple(hits)
 
     def _check_unit(self, x: Any) -> np.ndarray:
         x = np.asarray(x, dtype=float)
@@ -213,11 +239,11 @@ class SearchSpace:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> SearchSpace:
         if not isinstance(data, Mapping) or "params" not in data:
-            raise SearchSpaceError("SearchSpace.from_dict: expected a mapping with key 'params'")
+            raise SearchSpaceError("expected a mapping with key 'params'", field="SearchSpace.from_dict")
         params = []
         for i, entry in enumerate(data["params"]):
             if not isinstance(entry, Mapping):
-                raise SearchSpaceError(f"params[{i}]: expected a mapping, got {entry!r}")
+                raise SearchSpaceError(f"expected a mapping, got {entry!r}", field=f"params[{i}]")
             unknown = sorted(set(entry) - {"name", "low", "high", "log", "integer"})
             if unknown:
                 raise SearchSpaceError(f"params[{i}] ({entry.get('name')!r}): unknown keys {unknown}")

@@ -129,6 +129,24 @@ class SweepQueued(BaseModel):
     status: Literal["queued"] = "queued"
 
 
+class BoundHit(BaseModel):
+    """A searched parameter of the best trial on a bound of its search range (``studies.bounds``)."""
+
+    name: str
+    bound: Literal["low", "high"]
+    value: float
+    low: float
+    high: float
+    log: bool
+    source: str = Field(description="where the range comes from: a thesis table (e.g. Tab. 5.13 AT1, with "
+                                    "the range it prints), the mcatune default, or the study's space")
+    widen: list[float] | None = Field(description="[low, high] one decade (log) or one range width "
+                                                  "(linear) past the bound, within the admissible limits; "
+                                                  "null at the limit. POST it as space.<name>")
+    space: str | None = Field(description="the same as `mcatune tune --space` value, NAME=LO:HI")
+    at_limit: bool = Field(description="the bound is the parameter's admissible limit: cannot widen")
+
+
 class Best(BaseModel):
     number: int | None
     cost: float | None
@@ -137,6 +155,9 @@ class Best(BaseModel):
     params: dict[str, Any] | None = None
     rides: list[RideResult] | None = Field(None, description="a ride-set study's best trial per ride "
                                            "(GET /api/studies/{id} only; null for one track)")
+    at_bounds: list[BoundHit] | None = Field(None, description="searched parameters of the best trial on a "
+                                             "search bound, with the widened range (GET /api/studies/{id} "
+                                             "only; [] when none)")
 
 
 class Job(BaseModel):
@@ -147,6 +168,18 @@ class Job(BaseModel):
     attempts: int | None
 
 
+class StudyKind(BaseModel):
+    """What kind of study (``studies.kind``): its rides and its outer scale k."""
+
+    rides: Literal["track", "csv", "ride-set"] = Field(description="one built-in ride, one CSV ride or a "
+                                                                   "ride set")
+    n_rides: int
+    csv_rides: bool = Field(description="a CSV ride among its rides")
+    k: Literal["fixed", "free", "several"] = Field(description="a fixed k (the table's cell), k tuned, or "
+                                                               "every ride at several fixed k (scales)")
+    scales: list[float]
+
+
 class StudySummary(BaseModel):
     id: str
     name: str
@@ -155,6 +188,7 @@ class StudySummary(BaseModel):
     preset: str
     scale: float | None
     track: str
+    kind: StudyKind
     sampler: str
     seed: int | None
     budget: int
@@ -227,6 +261,10 @@ class SimulateResult(BaseModel):
     margins: dict[str, Any]
     violation: float | None
     profile: str = Field(description="the criteria profile")
+    scale_criterion: Literal["k_S1", "k_S"] = Field(description="what C4* judged: k_S1 = k_S/k in [0.9, 1], "
+                                                                "as every fixed-k study and the table")
+    other_scale_criterion: dict[str, Any] = Field(description="{scale_criterion, MF, level, G, C4} under the "
+                                                              "other scale criterion")
     assumptions: list[str]
     runtime_s: float
     series: dict[str, Any] | None = Field(None, description="only with series: true: time histories, "

@@ -10,6 +10,7 @@ from typing import Annotated, Any
 import anyio
 from fastapi import APIRouter, Depends
 
+from mcas.errors import McatuneError
 from service.api.deps import get_settings, get_simulation_limiter
 from service.api.errors import InputProblem
 from service.api.models import SimulateRequest, SimulateResult
@@ -34,7 +35,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
         raise InputProblem("track_csv", "give either track or track_csv, not both")
     try:
         spec = get_mca(body.mca)
-    except ValueError as exc:
+    except McatuneError as exc:
         raise InputProblem("mca", str(exc)) from None
     params = None
     if body.params is not None:
@@ -43,7 +44,7 @@ def _resolve(body, settings: ApiSettings) -> dict[str, Any]:
         parameter_preset(spec, body.preset)
     try:
         criteria.get_profile(body.criteria)
-    except (ValueError, KeyError) as exc:
+    except (McatuneError, KeyError) as exc:
         raise InputProblem("criteria", str(exc).strip("'\"")) from None
     if body.track_csv is not None:
         track = uploaded_track(body.track_csv, settings.max_csv_bytes)
@@ -61,18 +62,19 @@ router = APIRouter(prefix="/api", tags=["simulate"])
 async def simulate(body: SimulateRequest, settings: Annotated[ApiSettings, Depends(get_settings)],
                    limiter: Annotated[Any, Depends(get_simulation_limiter)]) -> dict[str, Any]:
     """Simulate one MCA on a track and score it: the ``simulate --json`` keys (MF, bits, penalties)."""
-    from service.simulation import score_ride
+    from service.simulation import other_scale_rule, score_ride
 
     kwargs = _resolve(body, settings)
 
     def run() -> dict[str, Any]:
         ride = score_ride(**kwargs)
-        out = ride.as_dict()
+        out = {**ride.as_dict(), "scale_criterion": ride.report.profile.scale_criterion,
+               "other_scale_criterion": other_scale_rule(ride, body.criteria)}
         if body.series:
             out["series"] = {**ride.series(), "ee_pose_columns": list(ride.motion.EE_POSE_COLUMNS)}
         return jsonable(out)
 
     try:
         return await anyio.to_thread.run_sync(run, limiter=limiter)
-    except (ValueError, ArithmeticError) as exc:
+    except McatuneError as exc:
         raise InputProblem("params", f"the ride cannot be simulated with these inputs: {exc}") from None
