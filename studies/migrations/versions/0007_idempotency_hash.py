@@ -2,15 +2,15 @@
 came with, so the key reused with a different request is refused instead of answering the first
 study.  Studies written before this revision have none (any retry with their key matches).
 
-Revision ID: 0006
-Revises: 0005
+Revision ID: 0007
+Revises: 0006
 """
 
 import sqlalchemy as sa
 from alembic import op
 
-revision = "0006"
-down_revision = "0005"
+revision = "0007"
+down_revision = "0006"
 branch_labels = None
 depends_on = None
 
