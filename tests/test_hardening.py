@@ -71,10 +71,12 @@ def test_study_list_and_table_page_in_sql_without_the_config(client):
     page = client.get("/api/studies", params={"limit": 1, "offset": 1}).json()
     assert page["total"] == 3 and [s["name"] for s in page["studies"]] == ["s1"]
     reads = [s for s in seen if "FROM study" in s and "count" not in s.lower()]
-    assert reads and all("config" not in s and "LIMIT" in s for s in reads), reads
+    whole = [s.replace("JSON_EXTRACT(study.config, ?)", "") for s in reads]  # a few small fields (kind)
+    assert reads and all("config" not in s.replace(" AS config_", "") and "LIMIT" in s for s in whole), reads
     seen.clear()
     assert client.get("/api/table").status_code == 200
-    assert seen and not any("study.config" in s for s in seen), seen
+    small = [s.replace("JSON_EXTRACT(study.config, ?)", "") for s in seen]
+    assert seen and not any("study.config" in s for s in small), seen
 
 
 # -- 5, 6, 8, 9: database faults ------------------------------------------------------------------

@@ -29,6 +29,10 @@ from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
 from service.api.guards import header_too_large
 
+LINGER_S = 1.0
+"""After a 431 the connection reads and drops what the client still sends for this long before it
+closes: closing with unread bytes would reset the connection, and the client could lose the answer."""
+
 
 class HeadTooLarge(Exception):
     """Raised in a parser callback to stop parsing a head over the limit (answered 431)."""
@@ -97,6 +101,8 @@ class DeadlineHttpToolsProtocol(HttpToolsProtocol):
         super().on_headers_complete()
 
     def data_received(self, data: bytes) -> None:
+        if self._too_large:
+            return  # answered 431; the rest of the head is dropped until the connection closes
         super().data_received(data)
         if not self._in_head or self.transport.is_closing():
             return
@@ -117,7 +123,9 @@ class DeadlineHttpToolsProtocol(HttpToolsProtocol):
         body = json.dumps({"detail": detail, "message": message}).encode()
         self.transport.write(b"HTTP/1.1 431 Request Header Fields Too Large\r\ncontent-type: application/json"
                              b"\r\ncontent-length: %d\r\nconnection: close\r\n\r\n%s" % (len(body), body))
-        self.transport.close()
+        if self.transport.can_write_eof():
+            self.transport.write_eof()
+        self.loop.call_later(LINGER_S, self.transport.close)
 
     def on_response_complete(self) -> None:
         self._complete = max(0, self._complete - 1)
