@@ -71,10 +71,12 @@ def test_study_list_and_table_page_in_sql_without_the_config(client):
     page = client.get("/api/studies", params={"limit": 1, "offset": 1}).json()
     assert page["total"] == 3 and [s["name"] for s in page["studies"]] == ["s1"]
     reads = [s for s in seen if "FROM study" in s and "count" not in s.lower()]
-    assert reads and all("config" not in s and "LIMIT" in s for s in reads), reads
+    whole = [s.replace("JSON_EXTRACT(study.config, ?)", "") for s in reads]  # a few small fields (kind)
+    assert reads and all("config" not in s.replace(" AS config_", "") and "LIMIT" in s for s in whole), reads
     seen.clear()
     assert client.get("/api/table").status_code == 200
-    assert seen and not any("study.config" in s for s in seen), seen
+    small = [s.replace("JSON_EXTRACT(study.config, ?)", "") for s in seen]
+    assert seen and not any("study.config" in s for s in small), seen
 
 
 # -- 5, 6, 8, 9: database faults ------------------------------------------------------------------
@@ -735,3 +737,25 @@ def test_a_worker_waits_a_bounded_time_then_exits_2(tmp_path):
     assert worker.returncode == 2 and time.monotonic() - t0 < 60, err
     assert err.strip().splitlines()[-1].startswith("mcatune: error: --db: ") and "no such file" in err, err
     assert not (tmp_path / "never.db").exists()
+
+
+BLAS_REPORT = """
+import json, sys
+from service.cli import main
+code = main(["simulate", "--mca", "ZyRo", "--scale", "0.4", "--json"])
+from threadpoolctl import threadpool_info
+pools = [(p["internal_api"], p["num_threads"]) for p in threadpool_info() if p["user_api"] == "blas"]
+print(json.dumps(pools), file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def test_a_cli_process_runs_blas_single_threaded():
+    env = {k: v for k, v in _env().items() if not k.endswith(("_NUM_THREADS", "_MAXIMUM_THREADS"))}
+    p = subprocess.run([os.sys.executable, "-c", BLAS_REPORT], env=env, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    import json
+
+    pools = json.loads(p.stderr.strip().splitlines()[-1])
+    assert pools and all(n == 1 for _, n in pools), pools
