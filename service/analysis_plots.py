@@ -27,7 +27,7 @@ def _sinacori_chart(ax, point: Any) -> None:
     ax.set_xlim(0, 1.2)
     ax.set_ylim(0, 100)
     ax.set_xlabel(f"gain k·|HP| at {b.frequency:g} rad/s")
-    ax.set_ylabel("phase distortion (deg)")
+    ax.set_ylabel(f"phase distortion of HP at {b.frequency:g} rad/s (deg)")
     ax.set_title("Sinacori/Schroeder (5.2.3a)", fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
 
@@ -43,14 +43,14 @@ def analysis_figure(ride: Any, freq: Any, perception: Any):
             ax[1].semilogx(b.omega, b.phase_deg(which), style, label=label)
         ax[0].axhline(0.0, color="0.5", ls="--", lw=0.8)
         ax[0].set_ylabel("magnitude (dB)")
-        ax[0].set_xlabel("omega (rad/s)")
+        ax[0].set_xlabel("ω (rad/s)")
         ax[0].set_ylim(max(-40.0, float(np.min(b.magnitude_db("total"))) - 10.0), 10.0)
         ax[0].set_title(f"{freq.paths.mca}: specific-force path (eq. 5.1, Fig. 5.5)", fontsize=9)
         ax[1].set_ylabel("phase (deg)")
-        ax[1].set_xlabel("omega (rad/s)")
+        ax[1].set_xlabel("ω (rad/s)")
         for a in ax[:2]:
             a.grid(True, which="both", lw=0.3)
-            a.legend(fontsize=7)
+            a.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
         _sinacori_chart(ax[2], freq.sinacori)
     else:
         for a in ax[:3]:

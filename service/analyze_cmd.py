@@ -58,14 +58,16 @@ def human_report(d: dict[str, Any]) -> str:
         for w in BODE_TABLE_OMEGA:
             i = int(np.argmin(np.abs(np.log(omega / w))))
             b = f["bode"]
-            rows.append([f"{omega[i]:.3g}", f"{b['hp_db'][i]:.2f}", f"{b['lp_db'][i]:.2f}",
-                         f"{b['total_db'][i]:.2f}", f"{b['total_phase_deg'][i]:.1f}"])
+            rows.append([f"{omega[i]:.3g}", f"{b['hp_db'][i]:.2f}", f"{b['hp_phase_deg'][i]:.1f}",
+                         f"{b['lp_db'][i]:.2f}", f"{b['total_db'][i]:.2f}", f"{b['total_phase_deg'][i]:.1f}"])
         lines.append("Bode of the specific-force path (eq. 5.1, Fig. 5.5):")
-        lines.append(formatting.table(["omega rad/s", "|HP| dB", "|LP| dB", "|HP+LP| dB", "phase deg"], rows))
+        lines.append(formatting.table(["omega rad/s", "|HP| dB", "HP phase deg", "|LP| dB", "|HP+LP| dB",
+                                       "HP+LP phase deg"], rows))
         s = f["sinacori"]
         lines.append("")
-        lines.append(f"Sinacori/Schroeder at {s['frequency']:g} rad/s: gain k*|HP| = {s['gain']:.3f} "
-                     f"(|HP| = {s['hp_gain']:.3f}), phase {s['phase_deg']:.1f} deg -> {s['region']} fidelity")
+        lines.append(f"Sinacori/Schroeder (on HP alone) at {s['frequency']:g} rad/s: gain k*|HP| = "
+                     f"{s['gain']:.3f} (|HP| = {s['hp_gain']:.3f}), HP phase {s['phase_deg']:.1f} deg -> "
+                     f"{s['region']} fidelity")
         for z in f["zaichik"]:
             lines.append(f"Zaichik {z['channel']}: break frequency {z['break_frequency']:.3g} rad/s "
                          f"({z['source']}) -> {z['level']}")

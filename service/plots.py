@@ -1,8 +1,12 @@
 """The Fig. 5.15 panels of one ride as a PNG (matplotlib, headless Agg backend).
 
-Units: forces in m/s², every angle in degrees (rates °/s, accelerations °/s²), the surge
-position S_y in m on its own axis; each threshold pair ±x is an entry of its panel's legend
+Units, the same as the dashboard's panels: forces in m/s², angles in degrees and angular rates in
+°/s, angular accelerations in rad/s² (the unit Tab. 5.9 states ω̇_th in), the surge position S_y
+in m on its own axis beside α in degrees; each threshold pair ±x is an entry of its panel's legend
 (with its value and unit), never text placed at the panel's edge.
+
+S_y and α share a panel: the two curves often have the same shape, so each axis gets its own
+headroom (:data:`SY_ALPHA_HEADROOM`) and its own style, and neither hides the other.
 """
 
 from __future__ import annotations
@@ -17,6 +21,15 @@ import numpy as np  # noqa: E402
 
 from criteria import CriteriaProfile  # noqa: E402
 from mcas.motion import SimulatedMotion  # noqa: E402
+
+SY_ALPHA_HEADROOM = (1.15, 1.9)
+"""Each axis of the S_y/α panel spans ± this times its curve's peak: S_y fills its axis, α about half."""
+
+
+def _symmetric(ax, values: np.ndarray, headroom: float) -> None:
+    peak = float(np.max(np.abs(values))) if values.size else 0.0
+    if peak > 0 and np.isfinite(peak):
+        ax.set_ylim(-headroom * peak, headroom * peak)
 
 
 def _thresholds(ax, value: float, label: str, unit: str) -> None:
@@ -46,17 +59,19 @@ def ride_figure(m: SimulatedMotion, profile: CriteriaProfile, title: str = ""):
     ax[3].plot(t, np.rad2deg(m.omega_y), "C1", label="ω_Sy")
     _thresholds(ax[3], np.rad2deg(profile.omega_th), "ω_th", "°/s")
     ax[3].set_ylabel("ω_y [°/s]")
-    ax[4].plot(t, np.rad2deg(m.omega_dot_x), "C0", label="ω̇_Sx")
-    _thresholds(ax[4], np.rad2deg(profile.omega_dot_th), "ω̇_th", "°/s²")
-    ax[4].set_ylabel("ω̇_x [°/s²]")
+    ax[4].plot(t, m.omega_dot_x, "C0", label="ω̇_Sx")
+    _thresholds(ax[4], profile.omega_dot_th, "ω̇_th", "rad/s²")
+    ax[4].set_ylabel("ω̇_x [rad/s²]")
     ax[5].plot(t, m.f_Vy, "k", lw=1, label="k·f_Vy")
     ax[5].plot(t, m.a_Sy, "C2", label="a_Sy")
     ax[5].set_ylabel("a_Sy [m/s²]")
-    ax[6].plot(t, m.S_y, "C2", label="S_y")
-    ax[6].set_ylabel("S_y [m]")
+    ax[6].plot(t, m.S_y, "C2", lw=2.4, alpha=0.8, label="S_y (left axis)")
+    ax[6].set_ylabel("S_y [m]", color="C2")
+    _symmetric(ax[6], m.S_y, SY_ALPHA_HEADROOM[0])
     alpha = ax[6].twinx()
-    alpha.plot(t, np.rad2deg(m.alpha), "C3", label="α")
-    alpha.set_ylabel("α [°]")
+    alpha.plot(t, np.rad2deg(m.alpha), "C3", lw=1.2, ls="--", label="α (right axis)")
+    alpha.set_ylabel("α [°]", color="C3")
+    _symmetric(alpha, np.rad2deg(m.alpha), SY_ALPHA_HEADROOM[1])
     ax[7].plot(t, np.rad2deg(m.phi), "C0", label="φ_S")
     ax[7].plot(t, np.rad2deg(m.theta), "C1", label="θ_S")
     ax[7].set_ylabel("tilt φ, θ [°]")

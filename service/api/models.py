@@ -280,6 +280,22 @@ class TableCell(BaseModel):
     budget: int
 
 
+class KFreeStudy(BaseModel):
+    """A study without a fixed-k cell: it tunes k (``k: free``) or scores every ride at several k."""
+
+    mca: str
+    preset: str
+    study_id: str
+    k: Literal["free", "several"]
+    scales: list[float] = Field(description="the fixed k of a study at several k; [] when k is tuned")
+    MF: int
+    k_S: float | None = Field(description="the global scale k_S = k*k_S1 of the best trial")
+    cost: float | None
+    status: StudyStatus
+    n_trials: int
+    budget: int
+
+
 class MFTable(BaseModel):
     """Best MF per MCA x scale factor (Tab. 5.11 layout) and the thesis's table."""
 
@@ -289,6 +305,8 @@ class MFTable(BaseModel):
     scales: list[str] = Field(description="the fixed outer scales k, as '0.40'")
     mcas: list[str]
     cells: dict[str, dict[str, TableCell]] = Field(description="MCA -> scale -> best study")
+    k_free: list[KFreeStudy] = Field(description="the studies on the track without a fixed-k column (k tuned "
+                                                 "or several fixed k): the best per MCA and tuning preset")
     thesis: dict[str, Any] = Field(description="the thesis's manually tuned Tab. 5.11")
 
 

@@ -15,10 +15,13 @@ const REGION_COLORS = { high: "rgba(26,127,55,0.18)", medium: "rgba(191,135,0,0.
 function layout(title, xTitle, yTitle, logX) {
   return {
     title: { text: title, font: { size: 13 }, x: 0.02, xanchor: "left" },
-    margin: { l: 56, r: 12, t: 34, b: 40 },
-    xaxis: { title: { text: xTitle, font: { size: 11 } }, type: logX ? "log" : "linear", zeroline: false },
+    margin: { l: 56, r: 12, t: 34, b: 92 },
+    xaxis: { title: { text: xTitle, font: { size: 11 }, standoff: 6 }, type: logX ? "log" : "linear",
+      zeroline: false },
     yaxis: { title: { text: yTitle, font: { size: 11 } } },
-    showlegend: true, legend: { orientation: "h", y: -0.25, x: 0 }, font: { size: 11 },
+    // the legend sits at the bottom of the figure, below the x-axis title (never over it)
+    showlegend: true, legend: { orientation: "h", x: 0, xanchor: "left", y: 0, yanchor: "bottom", yref: "container" },
+    font: { size: 11 },
     paper_bgcolor: "#fff", plot_bgcolor: "#fff",
   };
 }
@@ -49,20 +52,20 @@ function renderSinacori(box, s) {
   const node = plotNode("sinacori", `Sinacori/Schroeder point at ${fmt(s.frequency)} rad/s: gain ${fmt(s.gain, 3)}, `
     + `phase distortion ${fmt(s.phase_distortion_deg, 3)} deg, ${s.region} fidelity`);
   box.append(node);
-  const rect = (x1, y0, y1, region) => ({ type: "rect", xref: "x", yref: "y", x0: 0, x1, y0, y1, layer: "below",
-    line: { width: 1, color: REGION_COLORS[region].replace("0.18", "0.7") }, fillcolor: REGION_COLORS[region] });
-  const lay = layout(`Sinacori/Schroeder at ${fmt(s.frequency)} rad/s (5.2.3a)`, "phase distortion [deg]",
-    "gain k·|HP|", false);
-  lay.shapes = [rect(b.medium_phase_deg, b.medium_gain_min, b.gain_max, "medium"),
-    rect(b.high_phase_deg, b.high_gain_min, b.gain_max, "high")];
-  lay.xaxis.range = [0, Math.max(90, 1.15 * s.phase_distortion_deg)];
-  lay.yaxis.range = [0, Math.max(1.1, 1.1 * s.gain)];
+  // Schroeder's chart (and `mcatune analyze --plot`): gain k·|HP| across, phase distortion up
+  const rect = (x0, y1, region) => ({ type: "rect", xref: "x", yref: "y", x0, x1: b.gain_max, y0: 0, y1,
+    layer: "below", line: { width: 1, color: REGION_COLORS[region].replace("0.18", "0.7") },
+    fillcolor: REGION_COLORS[region] });
+  const lay = layout(`Sinacori/Schroeder at ${fmt(s.frequency)} rad/s (5.2.3a)`, "gain k·|HP|",
+    "phase distortion [deg]", false);
+  lay.shapes = [rect(b.medium_gain_min, b.medium_phase_deg, "medium"), rect(b.high_gain_min, b.high_phase_deg, "high")];
+  lay.xaxis.range = [0, Math.max(1.2, 1.1 * s.gain)];
+  lay.yaxis.range = [0, Math.max(100, 1.15 * s.phase_distortion_deg)];
   lay.annotations = [
-    { x: b.high_phase_deg / 2, y: b.gain_max, yanchor: "bottom", text: "high", showarrow: false },
-    { x: (b.high_phase_deg + b.medium_phase_deg) / 2, y: b.gain_max, yanchor: "bottom", text: "medium",
-      showarrow: false },
+    { x: (b.high_gain_min + b.gain_max) / 2, y: b.high_phase_deg / 2, text: "high", showarrow: false },
+    { x: (b.medium_gain_min + b.high_gain_min) / 2, y: b.medium_phase_deg / 2, text: "medium", showarrow: false },
   ];
-  const traces = [{ x: [s.phase_distortion_deg], y: [s.gain], name: `best trial: ${s.region} fidelity`,
+  const traces = [{ x: [s.gain], y: [s.phase_distortion_deg], name: `best trial: ${s.region} fidelity`,
     type: "scatter", mode: "markers", marker: { size: 11, color: "#0550ae", symbol: "diamond" } }];
   plot(node, traces, lay);
 }

@@ -123,7 +123,8 @@ async function renderBits(s, report) {
     groups.map(([g, cs]) => el("th", { scope: "colgroup", colspan: cs.length, class: "group" }, g)),
     el("th", { scope: "col", rowspan: 2, class: "group" }, "MF"));
   const head2 = el("tr", {}, cols.map((c, i) => el("th", {
-    scope: "col", class: i > 0 && groupOf[c] !== groupOf[cols[i - 1]] ? "group" : null }, c)));
+    scope: "col", class: i > 0 && groupOf[c] !== groupOf[cols[i - 1]] ? "group" : null, title: c },
+  c.replaceAll("_", "_\u200b"))));  // a narrow screen may break a long name after its underscores
   const row = (label, r) => el("tr", {}, el("th", { scope: "row" }, label), cols.map((c) => el("td", {
     class: `b${r[c]}`, "aria-label": `${c} ${r[c] ? "satisfied" : "violated"}` }, String(r[c]))),
   el("td", { class: "group" }, el("strong", {}, String(r.MF)), ` ${levelOf(r.MF, levels).name}`));
