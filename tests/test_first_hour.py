@@ -299,3 +299,143 @@ def test_mcas_lists_the_twelve_mcas_without_simulating(capsys, monkeypatch):
     code, text, _ = run_cli(capsys, "mcas")
     line = next(line for line in text.splitlines() if line.split()[0] == "ZyRo")
     assert "offline" in line and "default,frontier,AT1,AT2,AT3" in line
+
+
+# -- plots and units -----------------------------------------------------------------------------------
+def test_ride_png_shows_s_y_and_alpha_apart_and_omega_dot_in_the_dashboards_unit():
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    import criteria
+    from service.dashboard.panels import FIG_5_15_PANELS
+    from service.plots import SY_ALPHA_HEADROOM, ride_figure
+    from service.simulation import score_ride
+
+    ride = score_ride("CLRN", 0.4)
+    fig = ride_figure(ride.motion, criteria.get_profile("default"))
+    try:
+        ax = fig.axes
+        assert ax[4].get_ylabel() == "ω̇_x [rad/s²]"
+        dash_unit = next(p.display_unit for p in FIG_5_15_PANELS if p.key == "omega_dot_x")
+        assert dash_unit == "rad/s²"                                             # one unit on both faces
+        assert max(abs(v) for ln in ax[4].lines[:1] for v in ln.get_ydata()) == pytest.approx(
+            float(np.max(np.abs(ride.motion.omega_dot_x))))                      # drawn in rad/s², not deg
+        s_y, alpha = ax[6].lines[0], ax[-1].lines[0]
+        assert (s_y.get_linestyle(), alpha.get_linestyle()) == ("-", "--")
+        # each curve's peak over its axis' half-height: S_y fills its axis, alpha about half of its own
+        share = [max(abs(v) for v in ln.get_ydata()) / a.get_ylim()[1]
+                 for ln, a in ((s_y, ax[6]), (alpha, ax[-1]))]
+        assert share == pytest.approx([1 / SY_ALPHA_HEADROOM[0], 1 / SY_ALPHA_HEADROOM[1]])
+    finally:
+        plt.close(fig)
+
+
+def test_analyze_names_the_hp_phase_it_judges_and_the_png_puts_gain_across(capsys, tmp_path):
+    import matplotlib.pyplot as plt
+
+    from service.analysis_plots import analysis_figure
+    from service.analyze_cmd import analyze
+
+    code, out, _ = run_cli(capsys, "analyze", "--mca", "clrn")
+    assert code == 0
+    head = next(line for line in out.splitlines() if line.startswith("omega rad/s"))
+    assert head.split() == ["omega", "rad/s", "|HP|", "dB", "HP", "phase", "deg", "|LP|", "dB", "|HP+LP|",
+                            "dB", "HP+LP", "phase", "deg"]
+    at_1 = next(line for line in out.splitlines() if line.split()[:1] == ["1"]).split()
+    line = next(line for line in out.splitlines() if line.startswith("Sinacori/Schroeder"))
+    assert f"HP phase {at_1[2]} deg" in line and "(on HP alone)" in line
+    _, (ride, freq, perception) = analyze("clrn")
+    fig = analysis_figure(ride, freq, perception)
+    try:
+        sinacori = fig.axes[2]
+        assert sinacori.get_xlabel().startswith("gain k·|HP|")
+        assert sinacori.get_ylabel().startswith("phase distortion")
+        for bode in fig.axes[:2]:  # the legend below the axes, clear of the omega label
+            legend = bode.get_legend().get_bbox_to_anchor()
+            assert bode.get_xlabel() == "ω (rad/s)" and legend.y1 < bode.bbox.y0
+    finally:
+        plt.close(fig)
+
+
+# -- the dashboard in a browser (real mcatune serve, Chromium) --------------------------------------------
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """``mcatune serve`` on a database holding a ZyRo AT1 study (k free) and a CLRN study at k = 0.4."""
+    from dashboard_live import Server, browser_or_skip, launch_chromium, output_dir
+
+    browser_or_skip()
+    from playwright.sync_api import sync_playwright
+
+    out = output_dir(tmp_path_factory)
+    db = f"sqlite:///{tmp_path_factory.mktemp('fh') / 'fh.db'}"
+    common = ["--seed", "0", "--backend", "sequential", "--no-progress", "--db", db]
+    assert main(["tune", "--mca", "zyro", "--preset", "AT1", "--budget", "30", *common]) == 0
+    assert main(["tune", "--mca", "clrn", "--scale", "0.4", "--budget", "6", *common]) == 0
+    server = Server(db, out / "fh-server.log")
+    pw = browser = None
+    try:
+        server.wait_ready()
+        pw = sync_playwright().start()
+        browser = launch_chromium(pw)
+        studies = {s["mca"]: s for s in server.http.get("/api/studies").json()["studies"]}
+        yield {"server": server, "browser": browser, "out": out, "studies": studies}
+    finally:
+        if browser:
+            browser.close()
+        if pw:
+            pw.stop()
+        server.stop()
+
+
+def _visit(served, path, width=1280, height=800, ready="body"):
+    from dashboard_live import new_page
+
+    page, errors = new_page(served["browser"], width, height)
+    page.goto(f"{served['server'].base}{path}")
+    page.wait_for_selector(ready, timeout=60_000)
+    return page, errors
+
+
+def test_overview_lists_the_k_free_study_with_a_link_and_readable_thesis_cells(served, capsys):
+    at1 = served["studies"]["ZyRo"]
+    page, errors = _visit(served, "/dashboard/", ready="#grid[data-ready='1']")
+    link = page.locator("#k-free-table a")
+    assert link.count() == 1 and link.get_attribute("href") == f"study.html?id={at1['id']}"
+    row = page.eval_on_selector("#k-free-table tbody tr", "r => [...r.cells].map(c => c.textContent)")
+    assert row[:4] == ["ZyRo", "AT1", "free (tuned)", str(at1["best"]["MF"])]
+    page.check("#thesis-layer")
+    style = page.eval_on_selector("span.cell.thesis-only", "e => { const s = getComputedStyle(e); "
+                                  "return [s.opacity, s.color]; }")
+    assert style == ["1", "rgb(27, 31, 36)"]  # full opacity, the page's dark text colour (--fg)
+    page.screenshot(path=str(served["out"] / "fh-overview-k-free.png"), full_page=True)
+    assert errors == []
+    page.close()
+
+
+def test_study_page_at_800_px_shows_the_whole_criteria_table_and_the_sinacori_chart_as_the_png(served):
+    clrn = served["studies"]["CLRN"]
+    page, errors = _visit(served, f"/dashboard/study.html?id={clrn['id']}", 800, 900,
+                          "#analysis[data-ready='1']")
+    page.wait_for_selector("#bits-table")
+    fits = page.eval_on_selector("#bits", "e => [e.scrollWidth, e.clientWidth]")
+    assert fits[0] <= fits[1]                                       # nothing scrolled out of view after C3*
+    right = page.eval_on_selector("#bits-table thead tr:first-child th:last-child",
+                                  "e => e.getBoundingClientRect().right")
+    assert right <= 800
+    a = served["server"].http.get(f"/api/studies/{clrn['id']}/analysis").json()["frequency"]["sinacori"]
+    chart = page.eval_on_selector("#analysis-sinacori", "n => [n.layout.xaxis.title.text, "
+                                  "n.layout.yaxis.title.text, n.data[0].x[0], n.data[0].y[0]]")
+    assert chart[:2] == ["gain k·|HP|", "phase distortion [deg]"]
+    assert chart[2:] == pytest.approx([a["gain"], a["phase_distortion_deg"]])
+    for key in ("bode-mag", "bode-phase", "sinacori"):  # the legend clear of the omega axis title
+        boxes = page.eval_on_selector(f"#analysis-{key}", "n => [n.querySelector('.legend'), "
+                                      "n.querySelector('.xtitle')].map(e => { "
+                                      "const b = e.getBoundingClientRect(); return [b.top, b.bottom]; })")
+        (legend_top, _), (_, title_bottom) = boxes
+        assert legend_top >= title_bottom
+    unit = page.eval_on_selector_all("#panels .plot",
+                                     "ns => ns.map(n => n.layout?.yaxis?.title?.text || '')")
+    assert any("rad/s²" in u for u in unit)
+    page.screenshot(path=str(served["out"] / "fh-study-800.png"), full_page=True)
+    assert errors == []
+    page.close()
