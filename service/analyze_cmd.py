@@ -65,7 +65,7 @@ def human_report(d: dict[str, Any]) -> str:
                                        "HP+LP phase deg"], rows))
         s = f["sinacori"]
         lines.append("")
-        lines.append(f"Sinacori/Schroeder (on HP alone) at {s['frequency']:g} rad/s: gain k*|HP| = "
+        lines.append(f"Sinacori/Schroeder at {s['frequency']:g} rad/s (on HP alone): gain k*|HP| = "
                      f"{s['gain']:.3f} (|HP| = {s['hp_gain']:.3f}), HP phase {s['phase_deg']:.1f} deg -> "
                      f"{s['region']} fidelity")
         for z in f["zaichik"]:

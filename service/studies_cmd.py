@@ -160,7 +160,10 @@ def best_summary(store, study_id: str) -> dict[str, Any]:
 
 
 def _study_json(study: dict[str, Any]) -> dict[str, Any]:
+    from studies.kind import study_kind
+
     out = {k: v for k, v in study.items() if k != "job"}
+    out["kind"] = study_kind(study)
     job = study.get("job") or {}
     out["job"] = {k: job.get(k) for k in ("state", "lease_owner", "lease_expires_at", "cancel_requested",
                                           "attempts")}
