@@ -73,6 +73,21 @@ def coerce_settings(settings: MVMOSettings | Mapping[str, Any] | None, overrides
     return settings.with_overrides(**overrides) if overrides else settings
 
 
+def particle_offspring(rng: np.random.Generator, particle: Particle, settings: MVMOSettings, ff: float
+                       ) -> tuple[list[float] | np.ndarray, Particle]:
+    """One offspring of single-particle MVMO at progress ff: with probability ``crossover_prob`` the
+    mutation starts from MVMO-SH's crossover inside the archive (:data:`CROSSOVER_ASSUMPTION`), else
+    from the archive best (:func:`~tuner.mvmo_core.offspring`).  Shared by :class:`MVMOSampler` and
+    the Optuna sampler :class:`tuner.optuna.MVMOSampler`."""
+    rows = particle.archive.rows
+    p = settings.crossover_prob
+    if p > 0 and len(rows) >= 2 and rng.random() < p:
+        best, other = rows[0], rows[1 + int(rng.integers(len(rows) - 1))]
+        x = crossover(rng, best, best, other, ff, CROSSOVER_RETRIES)
+        return offspring(rng, particle, settings, ff, parent=x, xbar=x)
+    return offspring(rng, particle, settings, ff)
+
+
 class MVMOSampler(Sampler):
     """Single-particle MVMO; ``budget`` is FE_max of the schedules ff = FE/FE_max.
 
@@ -140,21 +155,11 @@ class MVMOSampler(Sampler):
             if i is None and self.early:
                 self._keep_best_early()
             if i:
-                child, self.early[i - 1] = self._offspring(self.early[i - 1], ff)
+                child, self.early[i - 1] = particle_offspring(self._rng, self.early[i - 1], self.settings, ff)
             else:
-                child, self.particle = self._offspring(self.particle, ff)
+                child, self.particle = particle_offspring(self._rng, self.particle, self.settings, ff)
             out.append(child)
         return out
-
-    def _offspring(self, particle: Particle, ff: float) -> tuple[list[float] | np.ndarray, Particle]:
-        """One offspring; with probability crossover_prob from MVMO-SH's crossover inside the archive."""
-        rows = particle.archive.rows
-        p = self.settings.crossover_prob
-        if p > 0 and len(rows) >= 2 and self._rng.random() < p:
-            best, other = rows[0], rows[1 + int(self._rng.integers(len(rows) - 1))]
-            x = crossover(self._rng, best, best, other, ff, CROSSOVER_RETRIES)
-            return offspring(self._rng, particle, self.settings, ff, parent=x, xbar=x)
-        return offspring(self._rng, particle, self.settings, ff)
 
     def _tell(self, trials: list[Trial]) -> None:
         for t in trials:
