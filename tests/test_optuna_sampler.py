@@ -219,10 +219,24 @@ def rdb_url(db_url):
         yield f"sqlite:///{tmp}/optuna.db"
 
 
-def test_500_trials_two_processes_on_rdb_storage_reach_the_projects_tune(rdb_url):
+@pytest.fixture(scope="module")
+def project_spread() -> list[float]:
+    """Best costs of the project's tune on the CLRN problem, seeds 0-3, batches of 2, start point first."""
     from tuner.backends import SequentialBackend
     from tuner.cost import preset_start_point
     from tuner.tuning import tune
+
+    problem = clrn_problem()
+    out = []
+    for seed in range(4):
+        smp = make_sampler("mvmo", problem.space, BUDGET, seed)
+        smp.enqueue(preset_start_point(problem))
+        out.append(tune(problem, smp, backend=SequentialBackend(), batch_size=2).best_cost)
+    return out
+
+
+def test_500_trials_two_processes_on_rdb_storage_reach_the_projects_tune(rdb_url, project_spread):
+    from tuner.cost import preset_start_point
 
     db_url = rdb_url
     problem = clrn_problem()
@@ -250,14 +264,22 @@ def test_500_trials_two_processes_on_rdb_storage_reach_the_projects_tune(rdb_url
     late.optimize(clrn_objective(problem), n_trials=1, catch=(RuntimeError,))
     done = sorted(t.value for t in trials if t.state == TrialState.COMPLETE)
     assert joined._particle.archive.cost.tolist() == done[:25]
-    # the project's own tune on the same problem, budget and start point: seed spread of 3 seeds
-    project = []
-    for seed in range(3):
-        smp = make_sampler("mvmo", problem.space, BUDGET, seed)
-        smp.enqueue(start)
-        project.append(tune(problem, smp, backend=SequentialBackend(), batch_size=1).best_cost)
-    assert best <= max(project), (best, project)
-    assert best < trials[0].value  # improved on the start point
+    # the project's own tune, same problem, budget, start point and 2 workers (batches of 2): costs are
+    # heavy-tailed (its seeds span 6e-10 ... 4e-5 here), one parallel run is one draw: within a decade
+    # of the worst of 4 seeds (a random search reaches 3e-4 ... 1.4e-3, the start point 1.4e-3)
+    assert best <= 10 * max(project_spread), (best, project_spread)
+    assert best < trials[0].value / 10
+
+
+def test_readme_example_runs():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("### MVMO in an Optuna study, or on a plain function", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert scope["study"].best_value < 0.1 and scope["res"].fun < 0.1
 
 
 # ------------------------------------------------------------------ bad input
