@@ -114,6 +114,30 @@ def machine() -> dict:
             "note": "shared box (8 helpers on 2 cores): wall times are loaded; the side-by-side ratios hold"}
 
 
+def markdown(out: dict) -> str:
+    """The draft's tables: median best per sampler (best in bold), and the overhead."""
+    lines = []
+    rows = [(f"{p} ({e['budget']})", e) for p, e in out.get("problems", {}).items()]
+    cec = out.get("cec2014", {})
+    rows += [(f"CEC 2014 {f}, D={cec['dim']} ({cec['budget']})", e) for f, e in cec.get("funcs", {}).items()]
+    if rows:
+        samplers = [s for s in SAMPLERS if s in rows[0][1]]
+        lines += ["| problem (trials) | " + " | ".join(samplers) + " |", "|---" * (len(samplers) + 1) + "|"]
+        for name, e in rows:
+            low = min(e[s]["median"] for s in samplers)
+            cells = [f"**{e[s]['median']:.3g}**" if e[s]["median"] == low else f"{e[s]['median']:.3g}"
+                     for s in samplers]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    if "overhead" in out:
+        o = out["overhead"]
+        lines += ["", "| sampler | ms per trial | sampler ms per trial (minus RandomSampler) |",
+                  "|---|---|---|"]
+        for n, v in o["s_per_trial"].items():
+            extra = o["sampler_s_per_trial_minus_random"].get(n)
+            lines.append(f"| {n} | {1e3 * v:.2f} | {'' if extra is None else f'{1e3 * extra:.2f}'} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--parts", default="problems,cec,overhead")
@@ -125,7 +149,11 @@ def main() -> None:
     ap.add_argument("--overhead-trials", type=int, default=500)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", type=Path, default=RESULTS / "optuna_sampler.json")
+    ap.add_argument("--render", type=Path, help="no runs: print the markdown tables of this JSON")
     args = ap.parse_args()
+    if args.render:
+        print(markdown(json.loads(args.render.read_text())))
+        return
     optuna.logging.set_verbosity(optuna.logging.ERROR)
     samplers = args.samplers.split(",")
     parts = args.parts.split(",")
