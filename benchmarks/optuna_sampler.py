@@ -125,7 +125,7 @@ def markdown(out: dict) -> str:
         lines += ["| problem (trials) | " + " | ".join(samplers) + " |", "|---" * (len(samplers) + 1) + "|"]
         for name, e in rows:
             low = min(e[s]["median"] for s in samplers)
-            cells = [f"**{e[s]['median']:.3g}**" if e[s]["median"] == low else f"{e[s]['median']:.3g}"
+            cells = [f"**{e[s]['median']:.4g}**" if e[s]["median"] == low else f"{e[s]['median']:.4g}"
                      for s in samplers]
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
     if "overhead" in out:
