@@ -181,6 +181,7 @@ class MVMOSampler(BaseSampler):
         self._particle: Particle | None = None
         self._recorded: set[int] = set()
         self._last_recorded = -1
+        self._scanned = 0  # the study's trials before this index are finished and seen
         self._state_number = -1  # trial number whose d/pointer the particle carries
 
     def __getstate__(self) -> dict[str, Any]:
@@ -229,13 +230,20 @@ class MVMOSampler(BaseSampler):
         trials = study._get_trials(deepcopy=False, use_cache=True)
         newest: tuple[int, Mapping[str, Any]] | None = None
         new: list[FrozenTrial] = []
-        for t in trials:
+        prefix, key, recorded = True, axes.key, self._recorded
+        for i in range(self._scanned, len(trials)):  # before _scanned: all finished and seen
+            t = trials[i]
+            number, state = t.number, t.state
             st = t.system_attrs.get(STATE_KEY)
-            if st is not None and t.number != trial.number and st["space"] == axes.key and (
-                    newest is None or t.number > newest[0]):
-                newest = (t.number, st)
-            if t.state == TrialState.COMPLETE and t.number not in self._recorded:
+            if st is not None and number != trial.number and st["space"] == key and (
+                    newest is None or number > newest[0]):
+                newest = (number, st)
+            if state == TrialState.COMPLETE and number not in recorded:
                 new.append(t)
+            if prefix and state.is_finished():
+                self._scanned = i + 1
+            else:
+                prefix = False
         if self._rng is None:  # first proposal of this process: its own stream (see the module docstring)
             self._rng = np.random.default_rng(
                 self._seed if newest is None or self._seed is None else [self._seed, trial.number])
