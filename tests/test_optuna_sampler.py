@@ -288,7 +288,7 @@ def test_bad_construction_names_the_field():
         MVMOSampler(n_trials=0)
     with pytest.raises(FieldError, match="seed"):
         MVMOSampler(n_trials=10, seed=-1)
-    with pytest.raises(FieldError, match="settings.restart_patience"):
+    with pytest.raises(FieldError, match=r"settings.restart_patience: must be 0.0 .* got 0.1"):
         MVMOSampler(n_trials=10, restart_patience=0.1)
 
 

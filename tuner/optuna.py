@@ -165,7 +165,7 @@ class MVMOSampler(BaseSampler):
         for name, value in UNSUPPORTED_SETTINGS.items():
             if getattr(self.settings, name) != value:
                 raise FieldError(f"settings.{name}", f"must be {value!r} in the Optuna sampler (its state "
-                                 "is one process's ask sequence), got {getattr(self.settings, name)!r}")
+                                 f"is one process's ask sequence), got {getattr(self.settings, name)!r}")
         self.n_trials = int(n_trials)
         self._seed = None if seed is None else int(seed)
         self._independent_sampler = independent_sampler or RandomSampler(seed=seed)
