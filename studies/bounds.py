@@ -68,7 +68,7 @@ def bound_hits(config: Mapping[str, Any], params: Mapping[str, Any],
     of ``params`` (a trial's values) on a bound of the search range of the study ``config``."""
     from studies.config import Study
 
-    study = Study.from_mapping(dict(config))
+    study = Study.stored(config)
     space = study.problem().space
     limits = _limits(study.mca)
     hits = space.bound_hits(params, tol)
