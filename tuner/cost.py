@@ -23,7 +23,7 @@ from typing import Any
 
 import criteria
 from criteria.profile import SCALE_CRITERIA, CriteriaProfile
-from mcas.algorithms.base import MCASpec, make_params
+from mcas.algorithms.base import PLANT_GEOMETRY_PARAMS, MCASpec, make_params
 from mcas.errors import names as _names
 from mcas.pipeline import simulate_ride
 from mcas.plant.profile import PlantProfile, load_plant_profile
@@ -45,11 +45,6 @@ deliver k within 10 % and an MCA cannot pass C4* by rescaling the ride inside it
 that searches k (AT1-style) judges k_S ∈ [k_S_min, k_S_max] (Tab. 5.9).  Overridable per problem
 (``TuningProblem.scale_criterion``)."""
 
-PLANT_GEOMETRY_PARAMS = frozenset({"r_Sz"})
-"""MCA parameters that are facts of the robot, not choices of the MCA: OpT/OpTYM's r_Sz is the
-head height above the EE, the plant profile's a_E (eq. 4.39).  They come from the preset/plant and
-are never searched (SPEC §6): a search space naming one is refused."""
-
 CONTEXT_CACHE_SIZE = 4
 """Problems whose resolved track/plant/spec/profile a process keeps (least recently used dropped)."""
 
@@ -57,7 +52,7 @@ COST_ASSUMPTIONS = (
     f"cost: a study at a fixed outer scale k judges C4* and J_sc on {FIXED_K_SCALE_CRITERION} = k_S/k in "
     "[0.9, 1] (FIXED_K_SCALE_CRITERION: the thesis's internal range, 5.3.3 around eq. 5.15), so a cell "
     "at k must deliver k within 10 %; a study that searches k (AT1-style) judges k_S in [k_S_min, k_S_max]",
-    f"cost: plant geometry ({', '.join(sorted(PLANT_GEOMETRY_PARAMS))}) comes from the preset/plant profile "
+    f"cost: plant geometry ({', '.join(sorted(PLANT_GEOMETRY_PARAMS))}) comes from the plant profile "
     "and is never a search variable",
     "cost: F = sum over k in {P, fsh, omega, omega_dot, sc, tr, Wo} of w_k*J_k (eq. 5.18); terms with "
     "w_k = 0 are left out (so an overflowed J_k = inf with weight 0 does not turn F into NaN)",

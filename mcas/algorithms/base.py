@@ -142,6 +142,11 @@ def make_params(params_type: type, values: Mapping[str, Any], *, base: Any = Non
     return dataclasses.replace(obj, **kwargs)
 
 
+PLANT_GEOMETRY_PARAMS = frozenset({"r_Sz"})
+"""MCA parameters that are facts of the robot, not choices of the MCA: OpT/OpTYM's r_Sz is the
+head height above the EE, the plant profile's a_E (eq. 4.39).  They keep their dataclass default
+(the plant's value); no preset file may set one and no search space may name one (SPEC §6)."""
+
 RIDE_SET_PRESETS = "data/ride_set_presets.yaml"
 """The shipped ``default`` presets re-tuned on a ride set (written by benchmarks/retune_defaults.py)."""
 
@@ -149,6 +154,14 @@ RIDE_SET_PRESETS = "data/ride_set_presets.yaml"
 def _read_yaml(path: str) -> Any:
     """A YAML data file of this package (``{}`` when absent or empty)."""
     return read_yaml(resources.files("mcas.algorithms").joinpath(path)) or {}
+
+
+def _preset_values(values: Mapping[str, Any], where: str) -> Mapping[str, Any]:
+    """A preset's parameter values, refusing plant geometry (``PLANT_GEOMETRY_PARAMS``)."""
+    for key in values:
+        if key in PLANT_GEOMETRY_PARAMS:
+            raise FieldError(f"{where}.{key}", "plant geometry comes from the plant profile, not a preset")
+    return values
 
 
 def _ride_set_default(mca: str) -> dict[str, Any] | None:
@@ -182,8 +195,10 @@ def load_presets(mca: str, params_type: type) -> dict[str, Any]:
     retuned = _ride_set_default(mca)
     if retuned is not None:
         presets["s-curve"] = presets["default"]
-        presets["default"] = make_params(params_type, retuned, where=f"ride-set preset {mca}/default")
+        where = f"ride-set preset {mca}/default"
+        presets["default"] = make_params(params_type, _preset_values(retuned, where), where=where)
     for name, values in entry.items():
-        presets[name] = make_params(params_type, values.get("params", {}) or {},
-                                    where=f"preset {mca}/{name}")
+        where = f"preset {mca}/{name}"
+        presets[name] = make_params(params_type, _preset_values(values.get("params", {}) or {}, where),
+                                    where=where)
     return presets
