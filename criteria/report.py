@@ -140,7 +140,12 @@ def evaluate(motion: SimulatedMotion, profile: CriteriaProfile | None = None) ->
 
 
 def bits_table_row(report: CriteriaReport) -> dict[str, int]:
-    """One row of a Tab. B.11-style criteria table (``TABLE_COLUMNS``).
+    """One row of a Tab. B.11-style criteria table (``TABLE_COLUMNS``) of a scored ride."""
+    return table_row(report.index, report.profile)
+
+
+def table_row(index: WellTunedIndex, profile: CriteriaProfile) -> dict[str, int]:
+    """One row of a Tab. B.11-style criteria table (``TABLE_COLUMNS``) from a well-tuned index.
 
     Where the criteria have more components than the table has columns, a column shows the
     AND of the components that belong to it (as they enter MF): ``phi_E``/``theta_E`` include
@@ -148,10 +153,10 @@ def bits_table_row(report: CriteriaReport) -> dict[str, int]:
     ``pitch_in_C2`` (``omega_dot_Sx`` also f_T ≤ k_fT), ``e_sh`` includes the surge shape
     error when ``surge_in_C3``.  The row therefore determines MF like the thesis's tables.
     """
-    bits: Mapping[str, Mapping[str, int]] = report.index.bits
+    bits: Mapping[str, Mapping[str, int]] = index.bits
     c1, c2, c3 = bits["C1"], bits["C2"], bits["C3"]
-    pitch = report.profile.pitch_in_C2
-    surge = report.profile.surge_in_C3
+    pitch = profile.pitch_in_C2
+    surge = profile.surge_in_C3
     row = {name: int(c1[name]) for name in ("x_E", "y_E", "z_E", "psi_E", "alpha")}
     row["phi_E"] = int(c1["phi_E"] and c1["phi_S"])
     row["theta_E"] = int(c1["theta_E"] and c1["theta_S"])
@@ -160,5 +165,5 @@ def bits_table_row(report: CriteriaReport) -> dict[str, int]:
     row["e_sh"] = int(c3["e_sh"] and (c3["e_sh_surge"] or not surge))
     row["k_S"] = int(bits["C4"]["k_S"])
     row["k_a"] = int(bits["C5"]["k_a"])
-    row["MF"] = int(report.MF)
+    row["MF"] = int(index.MF)
     return {name: row[name] for name in TABLE_COLUMNS}

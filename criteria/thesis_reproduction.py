@@ -14,16 +14,18 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import cache
 from importlib import resources
 from typing import Any
 
 from criteria.profile import CriteriaProfile
-from criteria.report import TABLE_COLUMNS, bits_table_row, evaluate
+from criteria.quantities import CueQuantities
+from criteria.report import DEFAULT_PROFILE, TABLE_COLUMNS, bits_table_row, evaluate, table_row
+from criteria.well_tuned_index import well_tuned_index
 from mcas.errors import names
 from mcas.pipeline import simulate_ride
-from mcas.plant.profile import PlantProfile
+from mcas.plant.profile import PlantProfile, WorkspaceLimits
 from mcas.registry import get_mca, mca_names
 from mcas.tracks import get_track
 from mcas.tracks.track import Track
@@ -55,6 +57,9 @@ class CellComparison:
     thesis: Mapping[str, int]
     quantities: Mapping[str, Any]
     assumptions: tuple[str, ...] = ()
+    cue: CueQuantities | None = field(default=None, compare=False, repr=False)
+    """All cue quantities of our ride, to re-score the cell under another box or profile
+    (``rescore``) without simulating again; not part of ``as_dict``."""
 
     @property
     def mismatched(self) -> tuple[str, ...]:
@@ -74,6 +79,19 @@ class CellComparison:
         return {"mca": self.mca, "k": self.scale, "ours": dict(self.ours), "thesis": dict(self.thesis),
                 "agree": self.agree, "MF_equal": self.MF_equal, "mismatched": list(self.mismatched),
                 "quantities": dict(self.quantities)}
+
+
+def rescore(cell: CellComparison, limits: WorkspaceLimits,
+            profile: CriteriaProfile | None = None) -> CellComparison:
+    """The same ride's row under another workspace box ``limits`` and/or criteria ``profile``.
+
+    The box and the criteria thresholds do not change the simulated ride, so the row follows from
+    the stored cue quantities (eq. 5.16-5.17 on ``criterion_bits``).
+    """
+    if cell.cue is None:
+        raise ValueError(f"rescore: cell {cell.mca}@{cell.scale} carries no cue quantities")
+    profile = DEFAULT_PROFILE if profile is None else profile
+    return replace(cell, ours=table_row(well_tuned_index(cell.cue, limits, profile), profile))
 
 
 def _summary(cells: Sequence[CellComparison]) -> dict[str, Any]:
@@ -149,7 +167,7 @@ def compare_cell(mca: str, scale: str, *, preset: str = "thesis", track: Track |
     report = evaluate(motion, profile)
     return CellComparison(mca=spec.name, scale=scale, ours=bits_table_row(report),
                           thesis={c: int(printed[spec.name][scale][c]) for c in TABLE_COLUMNS},
-                          quantities=_quantities(report),
+                          quantities=_quantities(report), cue=report.quantities,
                           assumptions=tuple(dict.fromkeys([*readings, *motion.assumptions,
                                                            *report.assumptions])))
 

@@ -10,7 +10,8 @@ from criteria import CriteriaProfile, get_profile, profile_names
 
 
 def test_profile_names_are_the_thesis_presets():
-    assert set(profile_names()) == {"default", "zyro-AT1", "zyro-AT2", "zyro-AT3", "clrn-AT", "clg-AT"}
+    assert set(profile_names()) == {"default", "zyro-AT1", "zyro-AT2", "zyro-AT3", "clrn-AT", "clg-AT",
+                                   "lateral-C3"}
 
 
 def test_default_profile_is_tab_5_9():

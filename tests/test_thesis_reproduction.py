@@ -102,3 +102,66 @@ def test_calibrated_box_reports_held_out_half(capsys):
     assert out["held_out"]["MF_equal"] >= HELD_OUT_MF_FLOOR
     assert any("inferred from the thesis's C1* bits" in a for a in out["assumptions"])
     assert main(["validate", "thesis", "--box", "calibrated", "--plant", "x.yaml"]) == 2
+
+
+def test_rescore_with_the_same_box_and_profile_is_the_simulated_row(reproduction):
+    from criteria.thesis_reproduction import rescore
+    from mcas.plant.profile import load_plant_profile
+
+    limits = load_plant_profile().limits
+    for cell in reproduction.cells:
+        assert rescore(cell, limits).ours == cell.ours, (cell.mca, cell.scale)
+
+
+def test_rescore_under_another_box_equals_simulating_on_that_plant():
+    from importlib import resources
+
+    from criteria.thesis_reproduction import rescore
+    from mcas.plant.profile import load_plant_profile
+    from service.validate_cmd import CALIBRATED_BOX
+
+    calibrated = load_plant_profile(text=resources.files("mcas.plant").joinpath(CALIBRATED_BOX).read_text())
+    for mca, k in (("ADRN", "0.70"), ("OpT", "0.50"), ("ZyRo", "1.00")):
+        simulated = compare_cell(mca, k, plant=calibrated)
+        assert rescore(compare_cell(mca, k), calibrated.limits).ours == simulated.ours
+
+
+def test_lateral_c3_reading_drops_only_the_surge_shape_error(reproduction):
+    import criteria
+    from criteria.thesis_reproduction import rescore
+    from mcas.plant.profile import load_plant_profile
+
+    lateral, limits = criteria.get_profile("lateral-C3"), load_plant_profile().limits
+    for cell in reproduction.cells:
+        row = rescore(cell, limits, lateral).ours
+        assert row["e_sh"] == int(cell.cue.e_f_sh <= lateral.delta_O * lateral.k_e)
+        assert {c: v for c, v in row.items() if c not in ("e_sh", "MF")} == \
+            {c: v for c, v in cell.ours.items() if c not in ("e_sh", "MF")}
+        assert row["e_sh"] >= cell.ours["e_sh"] and row["MF"] >= cell.ours["MF"]
+
+
+def test_cross_validation_never_reads_the_held_out_bits(reproduction):
+    import dataclasses
+    import importlib.util
+    from pathlib import Path
+
+    import criteria
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fidelity_cv.py"
+    spec = importlib.util.spec_from_file_location("fidelity_cv", path)
+    cv = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cv)
+    cal = set(cv.wb.CALIBRATION)
+    cells = list(reproduction.cells)
+    flipped = [c if c.mca in cal else dataclasses.replace(c, thesis={k: 1 - v if k != "MF" else 15 - v
+                                                                     for k, v in c.thesis.items()})
+               for c in cells]
+    prof = criteria.get_profile("default")
+    a = cv.calibrate({"s-curve": cells}, cal, prof)
+    b = cv.calibrate({"s-curve": flipped}, cal, prof)
+    assert a["box"] == b["box"] and a["track"] == b["track"]
+    # ... and the held-out score is the agreement of those cells only
+    s = cv.split_scores({"s-curve": cells}, cal, prof)
+    assert s["a"]["held_out"]["cells"] == s["b"]["held_out"]["cells"] == 42
+    assert s["pooled"]["bits"] == s["a"]["held_out"]["bits"] + s["b"]["held_out"]["bits"]
+    assert s["a"]["all_84"]["bits"] == s["a"]["in_sample"]["bits"] + s["a"]["held_out"]["bits"]

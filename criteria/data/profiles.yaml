@@ -87,3 +87,10 @@ profiles:
     k_S_min: 0.4
     k_S_max: 1.0
     k_a_min: 0.6
+
+  # C3* read as in Ch. 5, which judges the lateral shape error only (the surge component of C3*
+  # is Tab. 6.1's C3,2); compared with the thesis's e_sh column by benchmarks/fidelity_cv.py.
+  lateral-C3:
+    inherits: default
+    description: "Tab. 5.9 criteria with C3* (and J_fsh) on the lateral shape error only"
+    surge_in_C3: false
