@@ -16,11 +16,11 @@ procedure out of sample:
   stay together), each run both ways (so again every cell is predicted once per split): median,
   quartiles and range of the held-out agreement.
 
-The same splits judge the C3* reading: e*_f,sh over lateral and surge (criteria profile field
-``surge_in_C3`` true, ``default``) or lateral only (Ch. 5 judges the lateral axis; profile
-``lateral-C3``); per split the reading that agrees better on the calibration half is taken and
-scored on the held-out half, with each reading's held-out agreement beside it.  ADRN's sway reading
-(chosen on its k = 0.4 row) is scored on the rows it was not chosen on (k = 0.5 ... 1.0).
+Everything is reported for both C3* readings: e*_f,sh over lateral and surge (criteria profile
+``default``, field ``surge_in_C3`` true) or lateral only (Ch. 5 judges the lateral axis; profile
+``lateral-C3``); per calibration the reading that agrees better on the calibration half is taken
+and scored on the held-out half, with each reading's held-out agreement beside it (``c3_decision``).
+ADRN's sway reading (chosen on its k = 0.4 row) is scored on the rows it was not chosen on (k = 0.5 ... 1.0).
 
 Every ride is simulated once per track reading (the box and the criteria thresholds do not change
 the ride: ``criteria.thesis_reproduction.rescore``); ``--cache`` keeps the cells between runs.
@@ -150,17 +150,25 @@ def random_splits(by_track: dict[str, list[Any]], n: int, seed: int, profile: An
                                "MF_equal_of_42": _spread([m for r in rows for m in r["in_sample_MF_equal"]])},
             "pooled_84": {"bits_of_1092": _spread([r["pooled_bits"] for r in rows]),
                           "MF_equal_of_84": _spread([r["pooled_MF_equal"] for r in rows])},
-            "tracks_chosen": {t: sum(t in r["tracks"] for r in rows) for t in by_track},
+            "tracks_chosen": {t: sum(r["tracks"].count(t) for r in rows) for t in by_track},
             "rows": rows}
 
 
 def per_mca(cells: list[Any]) -> dict[str, dict[str, Any]]:
-    """Bits of 91 and MF-equal cells of 7 per MCA, with our MF and the thesis's per k."""
+    """Bits of 91 and MF-equal cells of 7 per MCA, our MF and the thesis's per k, and the differing
+    columns ("theta_E 1/0": cells where ours passes and the thesis's fails)."""
     out = {}
     for m in dict.fromkeys(c.mca for c in cells):
         mine = [c for c in cells if c.mca == m]
+        diff: dict[str, int] = {}
+        for c in mine:
+            for col in c.mismatched:
+                if col != "MF":
+                    key = f"{col} {c.ours[col]}/{c.thesis[col]}"
+                    diff[key] = diff.get(key, 0) + 1
         out[m] = {**score(mine), "ours_MF": [int(c.ours["MF"]) for c in mine],
-                  "thesis_MF": [int(c.thesis["MF"]) for c in mine]}
+                  "thesis_MF": [int(c.thesis["MF"]) for c in mine],
+                  "differing": dict(sorted(diff.items(), key=lambda kv: -kv[1]))}
     return out
 
 
@@ -200,7 +208,12 @@ def c3_decision(readings: dict[str, dict[str, Any]]) -> dict[str, Any]:
                 a, b = (rows[r][i][f"held_out_{key}"][side] for r in names)
                 better[key] += b > a
                 worse[key] += b < a
-    return {"readings": names, "chosen_on_calibration_half": picks,
+    gains = better["bits"] > worse["bits"] and better["MF_equal"] >= worse["MF_equal"]
+    adopt = names[1] if gains else names[0]
+    return {"readings": names, "adopted": adopt,
+            "rule": f"adopt {names[1]!r} when, held out, it agrees on more bits in more calibrations than "
+                    "on fewer, and on more MF-equal cells at least as often as on fewer",
+            "chosen_on_calibration_half": picks,
             "held_out_MF_equal_of_chosen": _spread(chosen_held),
             f"{names[1]}_better_held_out": better, f"{names[1]}_worse_held_out": worse,
             "calibrations": 2 * len(rows[names[0]])}
@@ -248,6 +261,7 @@ def main(argv: list[str] | None = None) -> int:
                                                                                   list(wb.HELD_OUT)],
         "readings": readings, "c3_decision": c3_decision(readings), "adrn_reading": adrn_reading(),
     }
+    result["adopted_reading"] = result["c3_decision"]["adopted"]
     result["wall_s"] = time.perf_counter() - t0
     Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps({"wall_s": result["wall_s"], "c3_decision": result["c3_decision"],

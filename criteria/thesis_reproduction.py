@@ -19,9 +19,9 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
-from criteria.profile import CriteriaProfile
+from criteria.profile import CriteriaProfile, get_profile
 from criteria.quantities import CueQuantities
-from criteria.report import DEFAULT_PROFILE, TABLE_COLUMNS, bits_table_row, evaluate, table_row
+from criteria.report import TABLE_COLUMNS, bits_table_row, evaluate, table_row
 from criteria.well_tuned_index import well_tuned_index
 from mcas.errors import names
 from mcas.pipeline import simulate_ride
@@ -32,6 +32,13 @@ from mcas.tracks.track import Track
 
 THESIS_SCALES = ("0.40", "0.50", "0.60", "0.70", "0.80", "0.90", "1.00")
 """The outer scale factors k of Tab. B.11-B.22 (keys of the packaged bits)."""
+
+THESIS_CRITERIA = "lateral-C3"
+"""Criteria profile the comparison reads the printed columns with: Tab. 5.9 with C3* on the lateral
+shape error only (Ch. 5 judges the lateral axis; the surge component is Tab. 6.1's C3,2).  Chosen
+cross-validated (``benchmarks/fidelity_cv.py``, docs/FIDELITY.md): held out it agrees with the
+thesis's columns on more bits than C3* over lateral and surge (profile ``default``, the named
+alternative) in 99 of 100 calibrations.  The product's studies keep the ``default`` profile."""
 
 COMPONENT_COLUMNS = TABLE_COLUMNS[:-1]
 """The 12 criterion-component columns of a Tab. B.11 row (without MF)."""
@@ -90,7 +97,7 @@ def rescore(cell: CellComparison, limits: WorkspaceLimits,
     """
     if cell.cue is None:
         raise ValueError(f"rescore: cell {cell.mca}@{cell.scale} carries no cue quantities")
-    profile = DEFAULT_PROFILE if profile is None else profile
+    profile = get_profile(THESIS_CRITERIA) if profile is None else profile
     return replace(cell, ours=table_row(well_tuned_index(cell.cue, limits, profile), profile))
 
 
@@ -164,7 +171,7 @@ def compare_cell(mca: str, scale: str, *, preset: str = "thesis", track: Track |
     readings = spec.preset_readings(preset) if params is None else ()
     params = spec.preset(preset) if params is None else params
     motion = simulate_ride(spec, params, track, float(scale), plant)
-    report = evaluate(motion, profile)
+    report = evaluate(motion, get_profile(THESIS_CRITERIA) if profile is None else profile)
     return CellComparison(mca=spec.name, scale=scale, ours=bits_table_row(report),
                           thesis={c: int(printed[spec.name][scale][c]) for c in TABLE_COLUMNS},
                           quantities=_quantities(report), cue=report.quantities,
@@ -177,7 +184,7 @@ def reproduce_thesis(mcas: Iterable[str] | None = None, scales: Iterable[str] = 
                      profile: CriteriaProfile | None = None) -> Reproduction:
     """Compare the ``preset`` rides of ``mcas`` (default: all twelve) with Tab. B.11-B.22 at ``scales``.
 
-    ``plant`` None is the packaged Robocoaster profile, ``profile`` None the Tab. 5.9 criteria.
+    ``plant`` None is the packaged Robocoaster profile, ``profile`` None the ``THESIS_CRITERIA``.
     """
     names = [get_mca(m).name for m in (mca_names() if mcas is None else mcas)]
     track = get_track("s-curve") if track is None else track

@@ -45,7 +45,7 @@ def _plant_text(plant: str | None, box: str) -> str | None:
     return resources.files("mcas.plant").joinpath(CALIBRATED_BOX).read_text()
 
 
-def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_profile: str = "default",
+def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_profile: str | None = None,
                   preset: str = "thesis", held_out: str | None = None,
                   box: str = "default", track: str | None = None) -> dict[str, Any]:
     """The JSON-able reproduction report (``criteria.thesis_reproduction.Reproduction.as_dict``).
@@ -54,7 +54,7 @@ def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_pr
     separately, for a calibration made on the rest.
     """
     import criteria
-    from criteria.thesis_reproduction import reproduce_thesis
+    from criteria.thesis_reproduction import THESIS_CRITERIA, reproduce_thesis
     from mcas.plant.profile import load_plant_profile
     from mcas.registry import get_mca
     from mcas.tracks import get_track
@@ -71,6 +71,7 @@ def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_pr
         pl = load_plant_profile(plant, text=_plant_text(plant, box))
     except OSError as exc:
         raise InputError(f"plant: {exc}") from None
+    criteria_profile = THESIS_CRITERIA if criteria_profile is None else criteria_profile
     prof = criteria.get_profile(criteria_profile)
     rep = reproduce_thesis(_split(mcas), preset=preset, plant=pl, profile=prof, track=tr)
     out = rep.as_dict()
@@ -138,7 +139,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--track", default=None,
                    help="built-in track or CSV (default s-curve; with --box calibrated the track it was "
                         f"calibrated on, {CALIBRATED_TRACK})")
-    t.add_argument("--criteria", default="default", help="criteria profile (default: Tab. 5.9)")
+    t.add_argument("--criteria", default=None,
+                   help="criteria profile (default lateral-C3: Tab. 5.9 with C3* on the lateral shape error, "
+                        "as Ch. 5 judges it; 'default' also judges the surge shape error)")
     t.add_argument("--held-out", default=None, metavar="A,B", help="report these MCAs and the rest "
                    "separately")
     t.add_argument("--cells", action="store_true", help="list the differing columns of every cell")

@@ -11,8 +11,9 @@ from criteria.thesis_reproduction import THESIS_SCALES, compare_cell, reproduce_
 from mcas.registry import mca_names
 from service.cli import main
 
-BITS_FLOOR = 785
-"""Committed agreement (of 1,092 bits incl. the MF column); raise it as the reproduction improves."""
+BITS_FLOOR = 791
+"""Committed agreement (of 1,092 bits incl. the MF column) with C3* read on the lateral shape error
+(``THESIS_CRITERIA``; 785 with lateral and surge); raise it as the reproduction improves."""
 
 MF_EQUAL_FLOOR = 24
 """Committed number of the 84 cells whose MF equals the thesis's."""
@@ -82,9 +83,10 @@ def test_cli_human_and_bad_mca(capsys):
     assert "nope" in capsys.readouterr().err
 
 
-HELD_OUT_FLOOR = 431
+HELD_OUT_FLOOR = 432
 """Committed held-out agreement (CLG, ADSK, OpRN, OpTYM, ZyRo, exMPCFK: 546 bits) with the calibrated
-reconstruction (smooth S-curve, calibrated box); the default track and box give 418 there."""
+reconstruction (smooth S-curve, calibrated box); one split's figure: the cross-validated ones are
+benchmarks/results/fidelity_cv.json's (tested below)."""
 
 HELD_OUT_MF_FLOOR = 20
 """Held-out cells (of 42) whose MF equals the thesis's with the calibrated reconstruction (default: 6)."""
@@ -102,6 +104,38 @@ def test_calibrated_box_reports_held_out_half(capsys):
     assert out["held_out"]["MF_equal"] >= HELD_OUT_MF_FLOOR
     assert any("inferred from the thesis's C1* bits" in a for a in out["assumptions"])
     assert main(["validate", "thesis", "--box", "calibrated", "--plant", "x.yaml"]) == 2
+
+
+def test_the_comparison_reads_c3_lateral_and_the_other_reading_is_an_option(capsys):
+    from criteria.thesis_reproduction import THESIS_CRITERIA
+
+    assert THESIS_CRITERIA == "lateral-C3"
+    assert main(["validate", "thesis", "--mca", "OpTNon", "--json"]) == 0
+    lateral = json.loads(capsys.readouterr().out)
+    assert lateral["criteria"] == "lateral-C3"
+    assert any("lateral only" in a for a in lateral["assumptions"])
+    assert main(["validate", "thesis", "--mca", "OpTNon", "--criteria", "default", "--json"]) == 0
+    both = json.loads(capsys.readouterr().out)
+    assert both["criteria"] == "default"
+    assert [c["ours"]["e_sh"] for c in lateral["cells"]] >= [c["ours"]["e_sh"] for c in both["cells"]]
+
+
+def test_stored_cross_validation_is_out_of_sample_and_below_the_in_sample_figure():
+    from pathlib import Path
+
+    data = json.loads((Path(__file__).resolve().parents[1] / "benchmarks" / "results" /
+                       "fidelity_cv.json").read_text())
+    for rep in data["readings"].values():
+        two = rep["two_fold"]
+        assert two["pooled"]["cells"] == 84 and two["a"]["held_out"]["cells"] == 42
+        assert set(two["a"]["calibration_mcas"]).isdisjoint(two["b"]["calibration_mcas"])
+        held = two["a"]["held_out"]["MF_equal"] + two["b"]["held_out"]["MF_equal"]
+        assert two["pooled"]["MF_equal"] == held
+        rs = rep["random_splits"]
+        assert rs["splits"] >= 50 and len(rs["rows"]) == rs["splits"]
+        medians = (rs[part]["MF_equal_of_42"]["median"] for part in ("held_out_half", "in_sample_half"))
+        assert next(medians) < next(medians)
+    assert data["adopted_reading"] == "lateral"
 
 
 def test_rescore_with_the_same_box_and_profile_is_the_simulated_row(reproduction):
@@ -165,3 +199,18 @@ def test_cross_validation_never_reads_the_held_out_bits(reproduction):
     assert s["a"]["held_out"]["cells"] == s["b"]["held_out"]["cells"] == 42
     assert s["pooled"]["bits"] == s["a"]["held_out"]["bits"] + s["b"]["held_out"]["bits"]
     assert s["a"]["all_84"]["bits"] == s["a"]["in_sample"]["bits"] + s["a"]["held_out"]["bits"]
+
+
+def test_fidelity_page_tables_are_the_stored_json():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fidelity_page.py"
+    spec = importlib.util.spec_from_file_location("fidelity_page", path)
+    page = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(page)
+    text = page.PAGE.read_text()
+    assert page.render(text, page.blocks()) == text, "run python benchmarks/fidelity_page.py"
+    names = {m.group("name") for m in page.BLOCK.finditer(text)}
+    assert {"headline", "c3", "per_mca", "adrn", "box"} <= names
+    assert "target met" not in text.replace('not "target met"', "")
