@@ -125,7 +125,7 @@ def split_scores(by_track: dict[str, list[Any]], half: set[str], profile: Any) -
     return {**out, "pooled": pooled}
 
 
-def _spread(values: list[float]) -> dict[str, float]:
+def spread(values: list[float]) -> dict[str, float]:
     q = statistics.quantiles(values, n=4, method="inclusive") if len(values) > 1 else [values[0]] * 3
     return {"median": statistics.median(values), "q1": q[0], "q3": q[2], "min": min(values),
             "max": max(values)}
@@ -144,12 +144,12 @@ def random_splits(by_track: dict[str, list[Any]], n: int, seed: int, profile: An
                         for part in ("in_sample", "held_out") for key in ("bits", "MF_equal")},
                      "pooled_bits": s["pooled"]["bits"], "pooled_MF_equal": s["pooled"]["MF_equal"]})
     return {"splits": n, "seed": seed,
-            "held_out_half": {"bits_share": _spread([b / 546 for r in rows for b in r["held_out_bits"]]),
-                              "MF_equal_of_42": _spread([m for r in rows for m in r["held_out_MF_equal"]])},
-            "in_sample_half": {"bits_share": _spread([b / 546 for r in rows for b in r["in_sample_bits"]]),
-                               "MF_equal_of_42": _spread([m for r in rows for m in r["in_sample_MF_equal"]])},
-            "pooled_84": {"bits_of_1092": _spread([r["pooled_bits"] for r in rows]),
-                          "MF_equal_of_84": _spread([r["pooled_MF_equal"] for r in rows])},
+            "held_out_half": {"bits_share": spread([b / 546 for r in rows for b in r["held_out_bits"]]),
+                              "MF_equal_of_42": spread([m for r in rows for m in r["held_out_MF_equal"]])},
+            "in_sample_half": {"bits_share": spread([b / 546 for r in rows for b in r["in_sample_bits"]]),
+                               "MF_equal_of_42": spread([m for r in rows for m in r["in_sample_MF_equal"]])},
+            "pooled_84": {"bits_of_1092": spread([r["pooled_bits"] for r in rows]),
+                          "MF_equal_of_84": spread([r["pooled_MF_equal"] for r in rows])},
             "tracks_chosen": {t: sum(r["tracks"].count(t) for r in rows) for t in by_track},
             "rows": rows}
 
@@ -214,7 +214,7 @@ def c3_decision(readings: dict[str, dict[str, Any]]) -> dict[str, Any]:
             "rule": f"adopt {names[1]!r} when, held out, it agrees on more bits in more calibrations than "
                     "on fewer, and on more MF-equal cells at least as often as on fewer",
             "chosen_on_calibration_half": picks,
-            "held_out_MF_equal_of_chosen": _spread(chosen_held),
+            "held_out_MF_equal_of_chosen": spread(chosen_held),
             f"{names[1]}_better_held_out": better, f"{names[1]}_worse_held_out": worse,
             "calibrations": 2 * len(rows[names[0]])}
 

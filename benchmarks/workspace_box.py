@@ -66,19 +66,22 @@ def _candidates(values: list[float], default: float) -> list[float]:
     return sorted({*mids, v[0] - 0.01 * span, v[-1] + 0.01 * span, default})
 
 
-def _plausible(name: str, values: list[float]) -> list[float]:
-    lo, hi = PLAUSIBLE[name]
+def _plausible(name: str, values: list[float], plausible: dict[str, tuple[float, float]]) -> list[float]:
+    lo, hi = plausible[name]
     return [v for v in values if lo <= v <= hi]
 
 
 def infer(cells: list[dict[str, Any]], default: dict[str, tuple[float, float]], tilt_max: float,
-          held: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per coordinate: the [lo, hi] explaining the most calibration bits (ties: nearest the default)."""
+          held: list[dict[str, Any]], names: tuple[str, ...] = BOX,
+          plausible: dict[str, tuple[float, float]] = PLAUSIBLE) -> dict[str, Any]:
+    """Per coordinate of ``names``: the [lo, hi] explaining the most calibration bits of the column of
+    the same name (ties: nearest the default), searched within ``plausible``."""
     out = {}
-    for name in BOX:
+    for name in names:
         lo_d, hi_d = default[name]
-        los = _plausible(name, _candidates([c["quantities"]["pose_min"][name] for c in cells], lo_d))
-        his = _plausible(name, _candidates([c["quantities"]["pose_max"][name] for c in cells], hi_d))
+        lows = _candidates([c["quantities"]["pose_min"][name] for c in cells], lo_d)
+        highs = _candidates([c["quantities"]["pose_max"][name] for c in cells], hi_d)
+        los, his = _plausible(name, lows, plausible), _plausible(name, highs, plausible)
         scored = []
         for lo in los:
             for hi in his:
