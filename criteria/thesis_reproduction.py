@@ -43,6 +43,45 @@ alternative) in 99 of 100 calibrations.  The product's studies keep the ``defaul
 COMPONENT_COLUMNS = TABLE_COLUMNS[:-1]
 """The 12 criterion-component columns of a Tab. B.11 row (without MF)."""
 
+C1_COLUMNS = TABLE_COLUMNS[:7]
+"""The columns of C1* (x_E … α; φ_E/θ_E include the tilt bound): the row's C1 is their AND."""
+
+JOINT_RULES = {
+    "drivable": ("range_min", "range_max", "speed", "accel"),
+    "reach+range+speed": ("range_min", "range_max", "speed"),
+    "reach+range": ("range_min", "range_max"),
+}
+"""Joint-based rules for the thesis's C1* columns, none fitted to the printed bits: a cell passes when
+the robot reaches every pose and every axis keeps its margin to the listed limits (the KR 500-1's
+table; ``drivable`` is the whole KRSS check, acceleration limits included)."""
+
+JOINT_RULE_COLUMNS = ("theta_E", "alpha", "C1")
+"""The printed columns a joint rule is compared with (``C1``: the AND of ``C1_COLUMNS``)."""
+
+_MARGIN_KEYS = {"range_min": "margin_min", "range_max": "margin_max", "speed": "margin_rate",
+                "accel": "margin_accel"}
+
+
+def robot_summary(check: Any) -> dict[str, Any]:
+    """What the comparison keeps of a ride's KRSS check (``mcas.plant.robot_check.RobotCheck``):
+    drivable, the first violation, the tightest margin, the reach margin, per-axis extremes and
+    every ``JOINT_RULES`` bit."""
+    block = check.as_dict()
+    reachable = block["unreachable_samples"] == 0
+    margins = {axis: {lim: next(v for k, v in d.items() if k.startswith(_MARGIN_KEYS[lim] + "_"))
+                      for lim in _MARGIN_KEYS} for axis, d in block["axes"].items()}
+    rules = {name: int(reachable and all(m[lim] >= 0 for m in margins.values() for lim in limits))
+             for name, limits in JOINT_RULES.items()}
+    rules["drivable"] = int(check.feasible)
+    return {"drivable": bool(check.feasible), "first_violation": block["first_violation"],
+            "tightest": block["tightest"], "reach_margin_m": block["reach_margin_m"], "rules": rules,
+            "axes": {axis: {k: v for k, v in d.items() if k.startswith(("min_", "max_", "peak_rate"))}
+                     for axis, d in block["axes"].items()}}
+
+
+def _column(row: Mapping[str, int], name: str) -> int:
+    return int(all(row[c] for c in C1_COLUMNS)) if name == "C1" else int(row[name])
+
 
 @cache
 def _packaged_bits() -> str:
@@ -64,6 +103,8 @@ class CellComparison:
     thesis: Mapping[str, int]
     quantities: Mapping[str, Any]
     assumptions: tuple[str, ...] = ()
+    robot: Mapping[str, Any] | None = None
+    """``robot_summary`` of our ride's KRSS check (None when the plant has no robot check)."""
     cue: CueQuantities | None = field(default=None, compare=False, repr=False)
     """All cue quantities of our ride, to re-score the cell under another box or profile
     (``rescore``) without simulating again; not part of ``as_dict``."""
@@ -82,10 +123,13 @@ class CellComparison:
     def MF_equal(self) -> bool:
         return int(self.ours["MF"]) == int(self.thesis["MF"])
 
-    def as_dict(self) -> dict[str, Any]:
-        return {"mca": self.mca, "k": self.scale, "ours": dict(self.ours), "thesis": dict(self.thesis),
-                "agree": self.agree, "MF_equal": self.MF_equal, "mismatched": list(self.mismatched),
-                "quantities": dict(self.quantities)}
+    def as_dict(self, robot: bool = False) -> dict[str, Any]:
+        out = {"mca": self.mca, "k": self.scale, "ours": dict(self.ours), "thesis": dict(self.thesis),
+               "agree": self.agree, "MF_equal": self.MF_equal, "mismatched": list(self.mismatched),
+               "quantities": dict(self.quantities)}
+        if robot:
+            out["robot"] = self.robot
+        return out
 
 
 def rescore(cell: CellComparison, limits: WorkspaceLimits,
@@ -139,10 +183,33 @@ class Reproduction:
     def total(self) -> dict[str, Any]:
         return _summary(self.cells)
 
-    def as_dict(self) -> dict[str, Any]:
-        return {"scales": sorted({c.scale for c in self.cells}, key=float), "columns": list(TABLE_COLUMNS),
-                "total": self.total(), "per_mca": self.per_mca(), "cells": [c.as_dict() for c in self.cells],
-                "assumptions": list(self.assumptions)}
+    def robot(self) -> dict[str, Any]:
+        """Drivable cells, their first violations, and the agreement of every joint rule with the
+        printed ``JOINT_RULE_COLUMNS`` beside that of our box columns (cells each)."""
+        cells = [c for c in self.cells if c.robot is not None]
+        firsts: dict[str, int] = {}
+        for c in cells:
+            fv = c.robot["first_violation"]
+            if fv is not None:
+                key = f"{fv['axis'] or 'wrist centre'} {fv['limit']}"
+                firsts[key] = firsts.get(key, 0) + 1
+        agreement = {col: {"box": sum(_column(c.ours, col) == _column(c.thesis, col) for c in cells),
+                           **{rule: sum(c.robot["rules"][rule] == _column(c.thesis, col) for c in cells)
+                              for rule in JOINT_RULES}} for col in JOINT_RULE_COLUMNS}
+        return {"cells": len(cells), "drivable": sum(c.robot["drivable"] for c in cells),
+                "drivable_per_mca": {m: sum(c.robot["drivable"] for c in cells if c.mca == m)
+                                     for m in self.mcas},
+                "first_violations": dict(sorted(firsts.items(), key=lambda kv: -kv[1])),
+                "rules": {name: list(limits) for name, limits in JOINT_RULES.items()},
+                "agreement": agreement}
+
+    def as_dict(self, robot: bool = False) -> dict[str, Any]:
+        out = {"scales": sorted({c.scale for c in self.cells}, key=float), "columns": list(TABLE_COLUMNS),
+               "total": self.total(), "per_mca": self.per_mca(),
+               "cells": [c.as_dict(robot) for c in self.cells], "assumptions": list(self.assumptions)}
+        if robot:
+            out["robot"] = self.robot()
+        return out
 
 
 def _quantities(report: Any) -> dict[str, Any]:
@@ -175,6 +242,7 @@ def compare_cell(mca: str, scale: str, *, preset: str = "thesis", track: Track |
     return CellComparison(mca=spec.name, scale=scale, ours=bits_table_row(report),
                           thesis={c: int(printed[spec.name][scale][c]) for c in TABLE_COLUMNS},
                           quantities=_quantities(report), cue=report.quantities,
+                          robot=None if motion.robot is None else robot_summary(motion.robot),
                           assumptions=tuple(dict.fromkeys([*readings, *motion.assumptions,
                                                            *report.assumptions])))
 

@@ -31,6 +31,9 @@ CALIBRATED_TRACK = "s-curve-smooth"
 """The S-curve reading the calibrated box was inferred on (chosen on the calibration half among the
 readings of ``benchmarks/workspace_box.py``: the Fig. 5.12b curvature profile is not recoverable)."""
 
+WORKSPACES = ("box", "robot")
+"""``--workspace``: the box columns only, or also the robot's KRSS check per cell and the joint rules."""
+
 BOX_HELD_OUT = "CLG,ADSK,OpRN,OpTYM,ZyRo,exMPCFK"
 """The MCAs the calibrated box was not fitted on; ``--box calibrated`` reports them separately."""
 
@@ -47,11 +50,14 @@ def _plant_text(plant: str | None, box: str) -> str | None:
 
 def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_profile: str | None = None,
                   preset: str = "thesis", held_out: str | None = None,
-                  box: str = "default", track: str | None = None) -> dict[str, Any]:
+                  box: str = "default", track: str | None = None, workspace: str = "box") -> dict[str, Any]:
     """The JSON-able reproduction report (``criteria.thesis_reproduction.Reproduction.as_dict``).
 
     ``held_out`` (comma-separated MCA names) adds the agreement of that subset and of the rest
-    separately, for a calibration made on the rest.
+    separately, for a calibration made on the rest.  ``workspace="robot"`` adds, per cell, whether the
+    robot can drive our ride (the KRSS check) and, in total, the agreement of the joint rules with
+    the printed θ_E, α and C1 columns beside our box columns'.  The bits always judge C1* on the box
+    columns, as the thesis's tables do (the plant's ``require_drivable`` is off for the comparison).
     """
     import criteria
     from criteria.thesis_reproduction import THESIS_CRITERIA, reproduce_thesis
@@ -67,15 +73,18 @@ def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_pr
         tr = get_track(track)
     except OSError as exc:
         raise InputError(f"track: {exc}") from None
+    if workspace not in WORKSPACES:
+        raise InputError(f"workspace: expected one of {', '.join(WORKSPACES)}, got {workspace!r}")
     try:
-        pl = load_plant_profile(plant, text=_plant_text(plant, box))
+        pl = load_plant_profile(plant, text=_plant_text(plant, box)).with_overrides(require_drivable=False)
     except OSError as exc:
         raise InputError(f"plant: {exc}") from None
     criteria_profile = THESIS_CRITERIA if criteria_profile is None else criteria_profile
     prof = criteria.get_profile(criteria_profile)
     rep = reproduce_thesis(_split(mcas), preset=preset, plant=pl, profile=prof, track=tr)
-    out = rep.as_dict()
-    out.update({"preset": preset, "plant": pl.name, "track": tr.name, "criteria": criteria_profile})
+    out = rep.as_dict(robot=workspace == "robot")
+    out.update({"preset": preset, "plant": pl.name, "track": tr.name, "criteria": criteria_profile,
+                "workspace": workspace})
     held = _split(held_out)
     if held:
         held = [get_mca(m).name for m in held]
@@ -104,17 +113,36 @@ def _human(out: dict[str, Any], show_cells: bool) -> str:
             lines.append(f"{key.replace('_', '-')} ({', '.join(s['mcas'])}): "
                          f"{s['bits_agree']}/{s['bits_total']} bits "
                          f"({100 * s['bits_share']:.1f} %), MF equal {s['MF_equal']}/{s['cells']}")
+    if "robot" in out:
+        lines += ["", _robot_text(out)]
     if show_cells:
         lines += ["", "Differing columns per cell (ours/thesis):"]
         for c in out["cells"]:
             if c["mismatched"]:
                 diff = ", ".join(f"{col} {c['ours'][col]}/{c['thesis'][col]}" for col in c["mismatched"])
                 lines.append(f"  {c['mca']:>8} k={c['k']}: {diff}")
+                if c.get("robot") and not c["robot"]["drivable"]:
+                    fv = c["robot"]["first_violation"]
+                    lines.append(f"  {'':>8}        robot: not drivable, {fv['axis'] or 'wrist centre'} "
+                                 f"{fv['limit']} at t = {fv['t_s']:.2f} s")
+    return "\n".join(lines)
+
+
+def _robot_text(out: dict[str, Any]) -> str:
+    r = out["robot"]
+    lines = [f"robot (KRSS check of our rides): drivable in {r['drivable']}/{r['cells']} cells"
+             + (f"; first violations: {', '.join(f'{k} x{n}' for k, n in r['first_violations'].items())}"
+                if r["first_violations"] else "")]
+    rules = list(r["rules"])
+    rows = [(col, str(a["box"]), *(str(a[rule]) for rule in rules)) for col, a in r["agreement"].items()]
+    lines.append(f"agreement with the printed columns (cells of {r['cells']}): box columns, joint rules")
+    lines.append(formatting.table(("column", "box", *rules), rows))
     return "\n".join(lines)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    out = thesis_report(args.mca, args.plant, args.criteria, args.preset, args.held_out, args.box, args.track)
+    out = thesis_report(args.mca, args.plant, args.criteria, args.preset, args.held_out, args.box, args.track,
+                        args.workspace)
     print(dump_json(out) if args.json else _human(out, args.cells))
     return 0
 
@@ -139,6 +167,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--track", default=None,
                    help="built-in track or CSV (default s-curve; with --box calibrated the track it was "
                         f"calibrated on, {CALIBRATED_TRACK})")
+    t.add_argument("--workspace", choices=WORKSPACES, default="box",
+                   help="box (default): the table's box columns; robot: also whether the robot (KR 500-1, "
+                        "KRSS check) can drive each ride, and the joint rules' agreement with the printed "
+                        "theta_E, alpha and C1 columns beside the box's")
     t.add_argument("--criteria", default=None,
                    help="criteria profile (default lateral-C3: Tab. 5.9 with C3* on the lateral shape error, "
                         "as Ch. 5 judges it; 'default' also judges the surge shape error)")

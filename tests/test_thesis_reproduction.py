@@ -214,3 +214,32 @@ def test_fidelity_page_tables_are_the_stored_json():
     names = {m.group("name") for m in page.BLOCK.finditer(text)}
     assert {"headline", "c3", "per_mca", "adrn", "box"} <= names
     assert "target met" not in text.replace('not "target met"', "")
+
+
+def test_workspace_robot_reports_drivability_and_joint_rules_beside_the_box(capsys):
+    from criteria.thesis_reproduction import JOINT_RULE_COLUMNS, JOINT_RULES
+
+    assert main(["validate", "thesis", "--mca", "ZyRo,OpS", "--workspace", "robot", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    robot = out["robot"]
+    assert out["workspace"] == "robot" and robot["cells"] == 14
+    assert robot["drivable"] == sum(c["robot"]["drivable"] for c in out["cells"])
+    for c in out["cells"]:
+        r = c["robot"]
+        assert r["rules"]["drivable"] == int(r["drivable"])
+        assert (r["first_violation"] is None) == r["drivable"]
+        # the rules are nested: drivable => reach+range+speed => reach+range
+        assert r["rules"]["drivable"] <= r["rules"]["reach+range+speed"] <= r["rules"]["reach+range"]
+    for col in JOINT_RULE_COLUMNS:
+        a = robot["agreement"][col]
+        assert set(a) == {"box", *JOINT_RULES} and all(0 <= v <= 14 for v in a.values())
+    theta = sum(c["ours"]["theta_E"] == c["thesis"]["theta_E"] for c in out["cells"])
+    assert robot["agreement"]["theta_E"]["box"] == theta
+    drive = sum(c["robot"]["drivable"] == c["thesis"]["alpha"] for c in out["cells"])
+    assert robot["agreement"]["alpha"]["drivable"] == drive
+    # the bits still judge C1* on the box columns: the same as without the robot
+    assert main(["validate", "thesis", "--mca", "ZyRo,OpS", "--json"]) == 0
+    box = json.loads(capsys.readouterr().out)
+    assert box["total"] == out["total"] and "robot" not in box and "robot" not in box["cells"][0]
+    assert main(["validate", "thesis", "--mca", "ZyRo", "--workspace", "robot"]) == 0
+    assert "drivable in" in capsys.readouterr().out
