@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -213,7 +214,7 @@ def test_fidelity_page_tables_are_the_stored_json():
     assert page.render(text, page.blocks()) == text, "run python benchmarks/fidelity_page.py"
     names = {m.group("name") for m in page.BLOCK.finditer(text)}
     assert {"headline", "c3", "per_mca", "adrn", "box"} <= names
-    assert "target met" not in text.replace('not "target met"', "")
+    assert "target met" not in re.sub(r'not\s+"target met"', "", text)
 
 
 def test_workspace_robot_reports_drivability_and_joint_rules_beside_the_box(capsys):
