@@ -67,3 +67,15 @@ def test_adrn_reading_says_zeta_2_is_outside_tab_b4():
     assert p.k_y1 / (2 * omega_n) == pytest.approx(2.0)  # k_y1 = 2 zeta omega_n, k_y2 = omega_n^2
     (reading,) = get_mca("ADRN").preset_readings("thesis")
     assert "outside Tab. B.4" in reading and "negligible" in reading
+
+
+@pytest.mark.parametrize("mca", mca_names())
+def test_every_shipped_default_preset_is_drivable_at_k_0_4_and_0_6(mca):
+    from mcas.pipeline import simulate_ride
+    from mcas.tracks import get_track
+
+    spec = get_mca(mca)
+    for k in (0.4, 0.6):
+        check = simulate_ride(spec, spec.preset("default"), get_track("s-curve"), k).robot
+        assert check.feasible, (mca, k, check.first_violation())
+        assert check.tightest()["fraction"] > 0 and check.reach.min() > 0

@@ -1,4 +1,5 @@
-"""The committed auto-tuned Tab. 5.11 (benchmarks/results/table_5_11.json) re-simulates to its stored MF."""
+"""The committed auto-tuned Tab. 5.11 (benchmarks/results/table_5_11.json) re-simulates to its stored MF,
+and the robot can drive every cell."""
 
 from __future__ import annotations
 
@@ -46,3 +47,4 @@ def test_stored_cell_resimulates_to_its_MF(mca, k, cell):
     # the compiled filter design keeps CLRN/CLG's high-pass DC zero exact: k_S moves by ~1e-9 there
     assert report.quantities.k_S1 == pytest.approx(cell["k_S1"], rel=1e-6)
     assert criteria.bits_table_row(report) == cell["row"]
+    assert motion.robot.feasible, (mca, k, motion.robot.first_violation())  # the KR 500-1 can drive it
