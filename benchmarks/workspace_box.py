@@ -18,7 +18,7 @@ Calibration half (fixed by registry position before looking at any result: every
 starting with the first): CLRN, ADRN, OpS, OpT, OpTNon, MPC.  Held out: CLG, ADSK, OpRN, OpTYM,
 ZyRo, exMPCFK.  The JSON reports, per coordinate, the bits each candidate explains on both
 halves, and the whole-table agreement with the default and the calibrated box, per half.
-``--write`` stores the calibrated box in ``mcas/plant/data/workspace_box_calibrated.yaml``
+``--write`` stores the calibrated box in ``mcas/plant/data/robocoaster_calibrated_box.yaml``
 (used by ``mcatune validate thesis --box calibrated``).
 """
 
@@ -165,6 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         path = ROOT / "mcas" / "plant" / "data" / "robocoaster_calibrated_box.yaml"
         data = yaml.safe_load((ROOT / "mcas" / "plant" / "data" / "robocoaster.yaml").read_text())
         data["name"] = "robocoaster-calibrated-box"
+        data.pop("robot", None)  # the robot is the packaged one (read from robocoaster.yaml)
         data["limits"] = {**{n: [float(round(v, 4)) for v in box[n]["calibrated"]] for n in BOX},
                           "tilt_max": plant.limits.tilt_max}
         held_share = result["agreement"]["calibrated_box"]["held_out"]["bits_share"]

@@ -244,3 +244,18 @@ def test_workspace_robot_reports_drivability_and_joint_rules_beside_the_box(caps
     assert box["total"] == out["total"] and "robot" not in box and "robot" not in box["cells"][0]
     assert main(["validate", "thesis", "--mca", "ZyRo", "--workspace", "robot"]) == 0
     assert "drivable in" in capsys.readouterr().out
+
+
+def test_stored_box_fit_is_the_shipped_calibrated_box():
+    from importlib import resources
+    from pathlib import Path
+
+    import yaml
+
+    from service.validate_cmd import CALIBRATED_BOX
+
+    fit = json.loads((Path(__file__).resolve().parents[1] / "benchmarks" / "results" /
+                      "workspace_box.json").read_text())
+    shipped = yaml.safe_load(resources.files("mcas.plant").joinpath(CALIBRATED_BOX).read_text())["limits"]
+    for name, d in fit["box"].items():
+        assert [round(v, 4) for v in d["calibrated"]] == pytest.approx(shipped[name], abs=1e-4), name
