@@ -2,7 +2,9 @@
 
 Runs every MCA's ``thesis`` preset at k = 0.4 … 1.0 and prints, per MCA and in total, how
 many of the 13 table columns (12 criterion bits and MF) agree with the printed rows
-(``criteria.thesis_reproduction``).
+(``criteria.thesis_reproduction``), C3* read on the lateral shape error (``THESIS_CRITERIA``).
+``--workspace robot`` adds whether the robot can drive each ride (the KRSS check) and the joint
+rules' agreement with the printed θ_E, α and C1 columns beside the box's.
 """
 
 from __future__ import annotations
