@@ -79,3 +79,19 @@ def test_every_shipped_default_preset_is_drivable_at_k_0_4_and_0_6(mca):
         check = simulate_ride(spec, spec.preset("default"), get_track("s-curve"), k).robot
         assert check.feasible, (mca, k, check.first_violation())
         assert check.tightest()["fraction"] > 0 and check.reach.min() > 0
+
+
+def test_no_tuning_preset_file_searches_or_fixes_plant_geometry():
+    from tuner.cost import TuningProblem, TuningProblemError
+    from tuner.space import Param, SearchSpace
+
+    data = resources.files("tuner").joinpath("data/presets")
+    files = [p for p in data.iterdir() if p.name.endswith(".yaml")]
+    assert files
+    for path in files:
+        for name, entry in (yaml.safe_load(path.read_text()) or {}).items():
+            named = set((entry or {}).get("space") or {}) | set((entry or {}).get("fixed") or {})
+            assert not named & base.PLANT_GEOMETRY_PARAMS, (path.name, name)
+    with pytest.raises(TuningProblemError, match=r"fixed\.r_Sz: plant geometry"):
+        space = SearchSpace((Param("q1", 0.1, 1.0),))
+        TuningProblem(mca="OpT", space=space, fixed={"r_Sz": 0.5459}, scale=0.4)

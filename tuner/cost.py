@@ -206,6 +206,9 @@ class TuningProblem:
                 raise TuningProblemError(f"space.{name}: not a parameter of {spec.name} "
                                          f"(known: {_names(sorted(names))} or {SCALE_PARAM})")
         for name, _ in self.fixed:
+            if name in PLANT_GEOMETRY_PARAMS:
+                raise TuningProblemError(f"fixed.{name}: plant geometry comes from the plant profile, "
+                                         "not a study's fixed values")
             if name not in names:
                 raise TuningProblemError(f"fixed.{name}: not a parameter of {spec.name}")
             if name in self.space.names:
