@@ -67,9 +67,18 @@ def test_export_best_ride_writes_the_rsi_csv(capsys, stored, tmp_path):
                          "--out", str(tmp_path / "t.csv"))
     assert code == 0
     lines = ride.read_text().splitlines()
-    assert lines[0] == "t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],psi_E[rad]"
+    assert lines[0] == ("t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],psi_E[rad],"
+                        "A1[deg],A2[deg],A3[deg],A4[deg],A5[deg],A6[deg]")
     times = [float(line.split(",")[0]) for line in lines[1:]]
     assert len(times) > 100 and times[1] == pytest.approx(0.012)  # the default RSI cycle
+    # the axis values drive the KR 500-1 to the exported pose
+    from mcas.plant.kinematics import forward_many, kr500_1, radians
+    from mcas.plant.rsi_export import read_rsi_axes, read_rsi_csv
+
+    _, pose = read_rsi_csv(ride)
+    _, axes = read_rsi_axes(ride)
+    P, _ = forward_many(kr500_1(), radians(axes))
+    assert abs(P - pose[:, :3]).max() < 1e-6
 
 
 def test_unknown_study_exits_2(capsys, stored):

@@ -269,8 +269,9 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R.
 
     ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin (for
-    A3 those of γ = θ3 − β); both are updated in place to the solution on the branch nearest the
-    previous one.  Returns (status bits, reach margin of the wrist centre in m, < 0 out of reach).
+    A3 those of γ = θ3 − β; for A4-A6 up to a positive factor); both are updated in place to the
+    solution on the branch nearest the previous one.  Returns (status bits, reach margin of the wrist
+    centre in m, < 0 out of reach).
     Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
     """
     status = 0
@@ -353,7 +354,7 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     if r5 < SINGULAR_EPS:
         # θ5 = 0 or π: A4 held, A6 from N = (Rz(θ4)Rx(α4)Rz(θ5)Rx(α5))ᵀ·M = Rz(θ6)
         status |= 1
-        t4, c4, sn4 = th[3], cs[6], cs[7]
+        t4, c4, sn4 = th[3], math.cos(th[3]), math.sin(th[3])
         cc5, sn5 = (1.0 if c5 >= 0.0 else -1.0), 0.0
         t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
         ca4, ca5 = geo[7], geo[9]
@@ -369,12 +370,10 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
     else:
         # σ = +1 branch; σ = −1 is θ4 + π, −θ5, θ6 + π: take the one nearest the previous axes
-        inv = 1.0 / math.sqrt(c5 * c5 + r5 * r5)
-        cc5, sn5 = c5 * inv, r5 * inv
-        inv = s5 / r5
-        c4, sn4 = M02 * inv, M12 * inv
-        inv = s4 / math.sqrt(M20 * M20 + M21 * M21)
-        c6v, s6v = M20 * inv, -M21 * inv
+        # (cos, sin) up to a positive factor: _step needs only their direction
+        cc5, sn5 = c5, r5
+        c4, sn4 = s5 * M02, s5 * M12
+        c6v, s6v = s4 * M20, -s4 * M21
         t4 = _step(c4, sn4, th[3], cs[6], cs[7])
         t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
