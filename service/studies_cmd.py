@@ -406,7 +406,7 @@ def cmd_studies_cancel(args: argparse.Namespace) -> int:
     return 0
 
 
-RIDE_EXPORT_KEYS = ("status", "cost", "feasible", "MF", "G", "k_S", "k_a", "e_f_sh", "error")
+RIDE_EXPORT_KEYS = ("status", "cost", "feasible", "drivable", "MF", "G", "k_S", "k_a", "e_f_sh", "error")
 """The per-ride columns of a ride-set study's CSV export: ``ride.<track>.<key>`` for each ride."""
 
 
@@ -454,7 +454,8 @@ def cmd_studies_export(args: argparse.Namespace) -> int:
 
 
 def _write_best_ride(store, sid: str, path: str, cycle: float) -> None:
-    """Re-simulate the best trial (:func:`studies.replay.replay`) and write its EE pose at the RSI rate."""
+    """Re-simulate the best trial (:func:`studies.replay.replay`) and write its EE pose and axis values
+    at the RSI rate."""
     from mcas.plant.rsi_export import write_rsi_csv
     from studies.config import Study
     from studies.replay import replay

@@ -81,6 +81,10 @@ def test_simulate_matches_the_cli_keys(client):
                 "assumptions", "performance_indicator", "good_criterion"):
         assert key in out
     assert out["mca"] == "ZyRo" and len(out["G"]) == 4 and "series" not in out
+    robot = out["robot"]   # the KRSS check, axes in degrees
+    assert robot["feasible"] is True and out["drivable"] is True and out["feasible"] is True
+    assert set(robot["axes"]) == {f"A{i}" for i in range(1, 7)}
+    assert robot["axes"]["A1"]["range_deg"] == [-185.0, 185.0] and robot["first_violation"] is None
 
 
 def test_simulate_uploaded_csv_with_series(client):
@@ -88,6 +92,7 @@ def test_simulate_uploaded_csv_with_series(client):
     assert r.status_code == 200, r.text
     series = r.json()["series"]
     assert len(series["t"]) == 800 and series["f_Vy"][40] == pytest.approx(0.4 * math.sin(1.0), abs=1e-6)
+    assert len(series["axes_deg"]) == 800 and len(series["axes_deg"][0]) == 6
 
 
 def test_simulate_params_override_and_bad_params(client):

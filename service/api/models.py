@@ -209,10 +209,16 @@ class SimulateResult(BaseModel):
     margins: dict[str, Any]
     violation: float | None
     profile: str = Field(description="the criteria profile")
+    robot: dict[str, Any] = Field(description="the KRSS check of the ride: the KR 500-1's axes (degrees, "
+                                  "deg/s, deg/s^2) against their ranges, speeds, accelerations and the "
+                                  "reach (docs/INTERFACES.md, simulate --json)")
+    drivable: bool = Field(description="the robot can drive the ride")
+    feasible: bool = Field(description="what the tuner ranks on: G1 and drivable")
     assumptions: list[str]
     runtime_s: float
     series: dict[str, Any] | None = Field(None, description="only with series: true: time histories, "
-                                                            "ee_pose rows and ee_pose_columns")
+                                                            "ee_pose rows, ee_pose_columns and the "
+                                                            "robot's axes_deg (A1..A6, degrees)")
 
 
 class Analysis(BaseModel):
