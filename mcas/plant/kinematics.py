@@ -269,8 +269,9 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R.
 
     ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin (for
-    A3 those of γ = θ3 − β); both are updated in place to the solution on the branch nearest the
-    previous one.  Returns (status bits, reach margin of the wrist centre in m, < 0 out of reach).
+    A3 those of γ = θ3 − β; for A4-A6 up to a positive factor); both are updated in place to the
+    solution on the branch nearest the previous one.  Returns (status bits, reach margin of the wrist
+    centre in m, < 0 out of reach).
     Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
     """
     status = 0
@@ -353,7 +354,7 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     if r5 < SINGULAR_EPS:
         # θ5 = 0 or π: A4 held, A6 from N = (Rz(θ4)Rx(α4)Rz(θ5)Rx(α5))ᵀ·M = Rz(θ6)
         status |= 1
-        t4, c4, sn4 = th[3], cs[6], cs[7]
+        t4, c4, sn4 = th[3], math.cos(th[3]), math.sin(th[3])
         cc5, sn5 = (1.0 if c5 >= 0.0 else -1.0), 0.0
         t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
         ca4, ca5 = geo[7], geo[9]
@@ -369,12 +370,10 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
     else:
         # σ = +1 branch; σ = −1 is θ4 + π, −θ5, θ6 + π: take the one nearest the previous axes
-        inv = 1.0 / math.sqrt(c5 * c5 + r5 * r5)
-        cc5, sn5 = c5 * inv, r5 * inv
-        inv = s5 / r5
-        c4, sn4 = M02 * inv, M12 * inv
-        inv = s4 / math.sqrt(M20 * M20 + M21 * M21)
-        c6v, s6v = M20 * inv, -M21 * inv
+        # (cos, sin) up to a positive factor: _step needs only their direction
+        cc5, sn5 = c5, r5
+        c4, sn4 = s5 * M02, s5 * M12
+        c6v, s6v = s4 * M20, -s4 * M21
         t4 = _step(c4, sn4, th[3], cs[6], cs[7])
         t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
@@ -511,15 +510,19 @@ def axes_from_poses(robot: SerialRobot, poses: Any) -> tuple[np.ndarray, np.ndar
 
 KR500_1_SOURCE = "FreeCAD robot workbench, src/Mod/Robot/Lib/Kuka/kr500_1.csv (KUKA KR 500-1, standard DH)"
 
-ROBOT_ASSUMPTIONS = (
-    "robot: KUKA KR 500-1 from the FreeCAD robot workbench table kr500_1.csv (standard DH, axis ranges "
-    "and speeds); the Robocoaster's TUeV settings may restrict them further (not in the thesis)",
-    "robot: axis acceleration limits are an mcatune default (not in the KUKA table nor the thesis)",
-    "robot: K_E is the flange frame (no tool offset); FK(eq. 3.1) lands 10 mm from eq. 3.2 with K_E's "
-    "orientation",
-    "robot: inverse kinematics on the front, eq. 3.1 branch (nearest previous axes); at a wrist "
-    "singularity (A5 = 0) A4 is held and A6 takes the rest",
-)
+def robot_assumptions(qdd_max_deg: tuple[float, ...]) -> tuple[str, ...]:
+    """The readings of the shipped robot where the KUKA table and the thesis are silent."""
+    qdd = ", ".join(f"A{i + 1} {v:g}" for i, v in enumerate(qdd_max_deg))
+    return (
+        "robot: KUKA KR 500-1 from the FreeCAD robot workbench table kr500_1.csv (standard DH, axis "
+        "ranges and speeds); the Robocoaster's TUeV settings may restrict them further (not in the thesis)",
+        f"robot: axis acceleration limits ({qdd} deg/s^2, plant profile robot.qdd_max) are an mcatune "
+        "default, not in the KUKA table nor the thesis",
+        "robot: K_E is the flange frame (no tool offset, robot.flange_to_ee); FK(eq. 3.1) lands 10 mm from "
+        "eq. 3.2 with K_E's orientation",
+        "robot: inverse kinematics on the front, eq. 3.1 branch (nearest previous axes); at a wrist "
+        "singularity (A5 = 0) A4 is held and A6 takes the rest",
+    )
 
 
 def _floats(value: Any, n: int, where: str) -> tuple[float, ...]:
@@ -571,7 +574,8 @@ def serial_robot_from_mapping(data: Mapping[str, Any], where: str = "robot") -> 
         qd_max=tuple(rad(r[7]) for r in table), qdd_max=tuple(rad(v) for v in qdd),
         q_start=tuple(rad(v) for v in q_start), flange_to_ee=tuple(v / 1000.0 for v in offset),
         flange_to_ee_rotation=rotation, source=str(data.get("source", "")),
-        assumptions=tuple(str(a) for a in data.get("assumptions", ROBOT_ASSUMPTIONS)))
+        assumptions=tuple(str(a) for a in data["assumptions"]) if "assumptions" in data
+        else robot_assumptions(qdd))
 
 
 KINEMATICS_KINDS: dict[str, Callable[[Mapping[str, Any], str], Kinematics]] = {
