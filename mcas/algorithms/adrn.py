@@ -176,7 +176,7 @@ class ADRNStepper:
         kernel.step(self._st, self._c, float(f_y), float(omega_x), out)
         a_Sy, phi, phi_dot, self.S_y, self.v_y, self.p1, self.p2, self.p3, self.cost, *grad = out.tolist()
         self.grad = tuple(grad)
-        return StepOutput(a_Sy=a_Sy, phi=phi, phi_dot=phi_dot)
+        return StepOutput(a_Sy=a_Sy, phi=phi, phi_dot=phi_dot, S_y=self.S_y, v_y=self.v_y)
 
 
 def run(target: Target, p: ADRNParams) -> MCAOutput:

@@ -39,14 +39,25 @@ def param(default: float, unit: str, bounds: tuple[float, float], doc: str, log:
 
 @dataclass(frozen=True)
 class StepOutput:
-    """One sample of a causal MCA: simulator lateral acceleration and roll tilt."""
+    """One sample of a causal MCA: simulator lateral acceleration and roll tilt.
+
+    ``S_y``/``v_y`` are given by MCAs that integrate them themselves (as their ``MCAOutput``
+    does); ``cylindrical`` = (R, α, z, θ) by MCAs with a native cylindrical output (CLG, ADSK).
+    The live circular trajectory converter needs them to place the cabin as the offline plant does.
+    """
 
     a_Sy: float
     phi: float
     phi_dot: float
+    S_y: float | None = None
+    v_y: float | None = None
+    cylindrical: tuple[float, float, float, float] | None = None
 
 
 class Stepper(Protocol):
+    """A causal MCA sample by sample; an optional attribute ``rotation_centre`` (forward, up) in m
+    is the ``MCAOutput.rotation_centre`` of its ``run`` ((0, 0) when absent)."""
+
     def reset(self) -> None: ...
 
     def step(self, f_y: float, omega_x: float = 0.0) -> StepOutput: ...

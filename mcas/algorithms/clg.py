@@ -248,11 +248,12 @@ def step_output(row: ClgRow, w_hp: float, state, Ts: float) -> StepOutput:
 
     ``state._phi_lm`` holds the previous rate-limited roll tilt and is updated.
     """
-    R, R_dot, _, _, alpha_dot, alpha_ddot = row[:6]
-    phi, phi_lm = row[9], row[11]
+    R, R_dot, _, alpha, alpha_dot, alpha_ddot, z = row[:7]
+    phi, theta, phi_lm = row[9], row[10], row[11]
     phi_dot = (phi_lm - state._phi_lm) / Ts + w_hp
     state._phi_lm = phi_lm
-    return StepOutput(a_Sy=R * alpha_ddot + 2.0 * R_dot * alpha_dot, phi=phi, phi_dot=phi_dot)
+    return StepOutput(a_Sy=R * alpha_ddot + 2.0 * R_dot * alpha_dot, phi=phi, phi_dot=phi_dot,
+                      cylindrical=(R, alpha, z, theta))
 
 
 SPEC = MCASpec(name="CLG", family="classical washout (cylindrical)", thesis="4.1.2, eq. 4.4-4.12",

@@ -243,8 +243,9 @@ class ExMPCFKStepper:
             self._x[4] = f_y
             self._u = self._ctrl.solve(self._x)[:2]
         self._n += 1
-        _, _, phi, w = _fine(self._x, self._u, m * self.Ts)
-        return StepOutput(a_Sy=float(self._u[0]), phi=float(phi), phi_dot=float(w))
+        S, v, phi, w = _fine(self._x, self._u, m * self.Ts)
+        return StepOutput(a_Sy=float(self._u[0]), phi=float(phi), phi_dot=float(w), S_y=float(S),
+                          v_y=float(v))
 
 
 SPEC = MCASpec(name="exMPCFK", family="explicit MPC", thesis="4.6.2, eq. 4.81-4.88",

@@ -128,6 +128,12 @@ def assumptions(structure: WashoutStructure, p: object) -> tuple[str, ...]:
     return tuple(out)
 
 
+def rotation_centre(structure: WashoutStructure, p: object) -> tuple[float, float]:
+    """The head relative to the centre of rotation, (forward, up) in m: r_Sz below the head for the
+    MCAs rotating about the EE (eq. 4.39), else the head itself."""
+    return (0.0, _get(p, "r_Sz", 0.0)) if structure.rotates_about_ee else (0.0, 0.0)
+
+
 def run(structure: WashoutStructure, target: Target, p: object) -> MCAOutput:
     """Whole-track run of a linear optimal washout MCA (vectorised)."""
     Ts = target.Ts
@@ -146,9 +152,9 @@ def run(structure: WashoutStructure, target: Target, p: object) -> MCAOutput:
     else:
         phi = u_S[:, col["phi"]]
         phi_dot = np.diff(phi, prepend=0.0) / Ts
-    rc = (0.0, _get(p, "r_Sz", 0.0)) if structure.rotates_about_ee else (0.0, 0.0)
-    return MCAOutput(t=target.t, a_Sy=a_Sy, phi=phi, phi_dot=phi_dot, rotation_centre=rc,
-                     internals=internals, assumptions=assumptions(structure, p))
+    return MCAOutput(t=target.t, a_Sy=a_Sy, phi=phi, phi_dot=phi_dot,
+                     rotation_centre=rotation_centre(structure, p), internals=internals,
+                     assumptions=assumptions(structure, p))
 
 
 class WashoutStepper:
@@ -158,6 +164,7 @@ class WashoutStepper:
         self.structure, self.p, self.Ts = structure, p, Ts
         self._W = discrete_filters(structure, p, Ts).stepper()
         self._col = {name: j for j, name in enumerate(structure.inputs)}
+        self.rotation_centre = rotation_centre(structure, p)
         self._lim = _get(p, "tilt_rate_limit", OMEGA_TH)
         self.reset()
 

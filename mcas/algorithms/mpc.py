@@ -284,8 +284,8 @@ class MPCStepper:
             self._u = self._ctrl.solve(self._theta)[:2]
         self._n += 1
         xf = d.Phi[m] @ self._x + d.Gam[m] @ self._u
-        a, phi, phi_dot, _, _ = _outputs(xf)
-        return StepOutput(a_Sy=float(a), phi=float(phi), phi_dot=float(phi_dot))
+        a, phi, phi_dot, S, v = _outputs(xf)
+        return StepOutput(a_Sy=float(a), phi=float(phi), phi_dot=float(phi_dot), S_y=float(S), v_y=float(v))
 
 
 SPEC = MCASpec(name="MPC", family="implicit MPC (MPC*)", thesis="4.6.1, eq. 4.75-4.80",

@@ -236,7 +236,8 @@ class OpTNonStepper:
 
     def step(self, f_y: float, omega_x: float = 0.0) -> StepOutput:
         u_S, xc, _ = self._core.step(np.array([omega_x, f_y]))
-        return StepOutput(a_Sy=float(u_S[1]), phi=float(xc[3]), phi_dot=float(u_S[0]))
+        return StepOutput(a_Sy=float(u_S[1]), phi=float(xc[3]), phi_dot=float(u_S[0]), S_y=float(xc[1]),
+                          v_y=float(xc[2]))
 
 
 SPEC = MCASpec(name="OpTNon", family="nonlinear optimal washout", thesis="4.4, eq. 4.54-4.67",

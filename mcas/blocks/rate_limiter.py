@@ -81,28 +81,61 @@ def _limit_kernel(target: np.ndarray, Ts: float, v_max: float, h: float,
     r_prev = target[0]
     for k in range(1, n):
         r = target[k]
-        ff = (r - r_prev) / Ts  # target speed (backward difference), the feed-forward
+        x, v = limit_step(r, r_prev, x, v, Ts, v_max, h, deadbeat, k8)
         r_prev = r
-        e = r - x - ff * Ts  # distance to close relative to the moving target
-        dist = -e if e < 0.0 else e
-        if dist <= deadbeat:
-            vd = dist / Ts
-        else:
-            m = int((math.sqrt(1.0 + k8 * dist) - 1.0) * 0.5)
-            vd = dist / (Ts * (m + 1)) + h * m * 0.5
-        if e < 0.0:
-            vd = -vd
-        vd += ff
-        if vd > v_max:
-            vd = v_max
-        elif vd < -v_max:
-            vd = -v_max
-        if vd > v + h:
-            vd = v + h
-        elif vd < v - h:
-            vd = v - h
-        v = vd
-        x += v * Ts
         xs[k] = x
         vs[k] = v
     return xs, vs
+
+
+@compiled
+def limit_step(r: float, r_prev: float, x: float, v: float, Ts: float, v_max: float, h: float,
+               deadbeat: float, k8: float) -> tuple[float, float]:
+    """One step of the braking-curve recursion: (x, ẋ) after target sample ``r`` (previous ``r_prev``)
+    from (x, ẋ); ``deadbeat`` = Ts·h and ``k8`` = 8/(Ts·h) as ``_limit_kernel`` precomputes them.
+    ``RateLimiter`` steps it sample by sample for a real-time loop."""
+    ff = (r - r_prev) / Ts  # target speed (backward difference), the feed-forward
+    e = r - x - ff * Ts  # distance to close relative to the moving target
+    dist = -e if e < 0.0 else e
+    if dist <= deadbeat:
+        vd = dist / Ts
+    else:
+        m = int((math.sqrt(1.0 + k8 * dist) - 1.0) * 0.5)
+        vd = dist / (Ts * (m + 1)) + h * m * 0.5
+    if e < 0.0:
+        vd = -vd
+    vd += ff
+    if vd > v_max:
+        vd = v_max
+    elif vd < -v_max:
+        vd = -v_max
+    if vd > v + h:
+        vd = v + h
+    elif vd < v - h:
+        vd = v - h
+    return x + vd * Ts, vd
+
+
+class RateLimiter:
+    """``limit_rate_and_acceleration`` sample by sample (same recursion, same arithmetic): ``step(r)``
+    returns x_k for the target sample r_k; the first call returns ``x0`` (the series' x_0)."""
+
+    def __init__(self, Ts: float, rate_max: float, accel_max: float, x0: float = 0.0):
+        self.Ts = _positive("Ts", Ts)
+        self.v_max = _positive("rate_max", rate_max)
+        self.h = _positive("accel_max", accel_max) * self.Ts
+        self.deadbeat, self.k8 = self.Ts * self.h, 8.0 / (self.Ts * self.h)
+        self.x0 = float(x0)
+        self.reset()
+
+    def reset(self) -> None:
+        self.x, self.v, self._r_prev = self.x0, 0.0, None
+
+    def step(self, r: float) -> float:
+        if self._r_prev is None:
+            self._r_prev = r
+            return self.x
+        self.x, self.v = limit_step(r, self._r_prev, self.x, self.v, self.Ts, self.v_max, self.h,
+                                    self.deadbeat, self.k8)
+        self._r_prev = r
+        return self.x

@@ -265,14 +265,35 @@ def _head_motion(R, alpha, z, R_dot, R_ddot, alpha_dot, alpha_ddot, z_ddot, sc, 
         a_H2 = z_ddot[k] + (m[2, 0] * rel[0] + m[2, 1] * rel[1] + m[2, 2] * rel[2]) + G
         for i in range(3):
             f[k, i] = m[0, i] * a_H0 + m[1, i] * a_H1 + m[2, i] * a_H2
-        p_H[k, 0] = R[k] * c + (m[0, 0] * d0 + m[0, 1] * d1 + m[0, 2] * d2)
-        p_H[k, 1] = R[k] * s + (m[1, 0] * d0 + m[1, 1] * d1 + m[1, 2] * d2)
-        p_H[k, 2] = z[k] + (m[2, 0] * d0 + m[2, 1] * d1 + m[2, 2] * d2)
-        for i in range(3):
-            ee[k, i] = p_H[k, i] - (m[i, 0] * ee_offset[0] + m[i, 1] * ee_offset[1]
-                                    + m[i, 2] * ee_offset[2])
+        _place(m, R[k], c, s, z[k], d, ee_offset, p_H[k], ee[k])
         ee[k, 3], ee[k, 4], ee[k, 5] = phi[k], theta[k], psi[k]
     return p_H, f, ee
+
+
+@compiled
+def _place(m, R, c, s, z, d, ee_offset, p_H, ee):
+    """Head p_H = p_C + R_S·d with p_C = (R cos α, R sin α, z), and the EE position
+    p_H − R_S·(b_E, 0, a_E) (eq. 3.2) of one sample, into the rows ``p_H`` (3,) and ``ee`` (≥3,)."""
+    d0, d1, d2 = d[0], d[1], d[2]
+    p_H[0] = R * c + (m[0, 0] * d0 + m[0, 1] * d1 + m[0, 2] * d2)
+    p_H[1] = R * s + (m[1, 0] * d0 + m[1, 1] * d1 + m[1, 2] * d2)
+    p_H[2] = z + (m[2, 0] * d0 + m[2, 1] * d1 + m[2, 2] * d2)
+    for i in range(3):
+        ee[i] = p_H[i] - (m[i, 0] * ee_offset[0] + m[i, 1] * ee_offset[1] + m[i, 2] * ee_offset[2])
+
+
+@compiled
+def ee_pose_sample(R, alpha, z, phi, theta, psi, d, ee_offset, sc, m, p_H, ee):
+    """One sample's EE pose ``ee`` (6,) [x_E, y_E, z_E, φ, θ, ψ] from the rotation centre's
+    cylindrical coordinates (R, α, z) and the cabin's Bryant angles: eq. 3.3 then eq. 3.2, the
+    arithmetic of the whole-ride plant (``_head_motion``).  ``sc`` (6, 1), ``m`` (3, 3) and ``p_H`` (3,)
+    are caller-owned scratch buffers, so a real-time loop allocates nothing."""
+    sc[0, 0], sc[1, 0] = math.sin(phi), math.cos(phi)
+    sc[2, 0], sc[3, 0] = math.sin(theta), math.cos(theta)
+    sc[4, 0], sc[5, 0] = math.sin(psi), math.cos(psi)
+    _rotation(sc, 0, m)
+    _place(m, R, math.cos(alpha), math.sin(alpha), z, d, ee_offset, p_H, ee)
+    ee[3], ee[4], ee[5] = phi, theta, psi
 
 
 @compiled
