@@ -110,13 +110,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--rsi-cycle", type=float, default=0.012, help="RSI cycle in s (0.012 or 0.004)")
     sim.set_defaults(func=cmd_simulate)
 
-    from service import analyze_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
+    from service import analyze_cmd, ride_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
 
     studies_cmd.register(sub)
     ride_set_cmd.register(sub)
     analyze_cmd.register(sub)
     validate_cmd.register(sub)
     serve_cmd.register(sub)
+    ride_cmd.register(sub)
     return parser
 
 

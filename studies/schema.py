@@ -16,6 +16,7 @@ from sqlalchemy import (
     Float,
     ForeignKey,
     Integer,
+    LargeBinary,
     MetaData,
     String,
     Table,
@@ -134,3 +135,20 @@ track_text = Table(
 )
 """A study's uploaded track CSVs, each text stored once however many studies ride it (a sweep's
 84 cells share one); the study's config holds ``{"sha256": ...}`` in its place."""
+
+ride = Table(
+    "ride", metadata,
+    Column("id", String(36), primary_key=True),
+    Column("status", String(16), nullable=False, index=True),  # running | done | stopped | failed ...
+    Column("mca", String(32), nullable=False),
+    Column("source", String(200), nullable=False),              # "study <id>", "preset default", "file ..."
+    Column("study_id", String(36), nullable=True, index=True),  # no FK: a ride outlives its study
+    Column("input", String(200), nullable=False),               # the track or "udp:<port>"
+    Column("cycle_ms", Float, nullable=False),
+    Column("summary", JSON, nullable=False),                    # setup, counts, timing, events (no arrays)
+    Column("progress", JSON(none_as_null=True), nullable=True),  # the live page's latest state
+    Column("data", LargeBinary, nullable=True),                 # per-cycle arrays (``studies.rides``)
+    Column("created_at", DateTime(timezone=True), nullable=False, index=True),
+    Column("updated_at", DateTime(timezone=True), nullable=False),
+)
+"""Live rides over RSI (``live.ride``): what each commanded and how its cycles were timed."""
