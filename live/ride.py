@@ -262,5 +262,8 @@ def run_recorded(server: RideServer, store=None) -> tuple[RideRecord, str | None
         if writer is not None:
             writer.close()
     if store is not None:
-        rides.finish_ride(store, ride_id, rec.status, rec.summary(), record_arrays(rec))
+        n = int(rec.axes.shape[0])
+        final = {"cycle": n, "phase": PHASES[rec.phases[-1]] if n else "done",
+                 "axes_deg": rec.axes[-1].tolist() if n else [], "counts": rec.counts}
+        rides.finish_ride(store, ride_id, rec.status, rec.summary(), record_arrays(rec), final)
     return rec, ride_id

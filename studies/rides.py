@@ -54,10 +54,11 @@ def unpack_arrays(blob: bytes) -> dict[str, np.ndarray]:
 
 
 def finish_ride(store: Store, ride_id: str, status: str, summary: Mapping[str, Any],
-                arrays: Mapping[str, np.ndarray]) -> None:
+                arrays: Mapping[str, np.ndarray], progress: Mapping[str, Any] | None = None) -> None:
     with store.transaction() as conn:
         conn.execute(update(ride).where(ride.c.id == ride_id).values(
-            status=status[:16], summary=dict(summary), data=pack_arrays(arrays), updated_at=now()))
+            status=status[:16], summary=dict(summary), data=pack_arrays(arrays), updated_at=now(),
+            **({"progress": dict(progress)} if progress is not None else {})))
 
 
 def list_rides(store: Store, limit: int = 100) -> list[dict[str, Any]]:

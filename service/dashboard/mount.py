@@ -17,6 +17,7 @@ from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse
 from fastapi.staticfiles import StaticFiles
 
 from service.dashboard.pages import PAGES, render_page
+from service.dashboard.rides import router as rides_router
 from service.dashboard.routes import router
 from service.dashboard.settings import DashboardSettings
 
@@ -63,6 +64,7 @@ def mount_dashboard(app: FastAPI, settings: DashboardSettings | None = None) -> 
     app.state.dashboard = settings
     plotly_js = plotly_js_path()
     app.include_router(router, prefix=settings.api_prefix)
+    app.include_router(rides_router, prefix=settings.api_prefix)
 
     @app.get(f"{settings.path}/vendor/plotly.min.js", include_in_schema=False)
     def plotly_bundle() -> FileResponse:

@@ -30,6 +30,8 @@ PAGES = {
     "jobs.html": Page("jobs", ("js/jobs.js",)),
     "study.html": Page("study", ("js/study.js", "js/analysis.js", "js/ratings.js"),
                        deferred=("vendor/plotly.min.js",)),
+    "rides.html": Page("rides", ("js/rides.js",)),
+    "ride.html": Page("ride", ("js/ride.js",), deferred=("vendor/plotly.min.js",)),
 }
 
 
