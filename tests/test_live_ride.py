@@ -15,11 +15,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from live.cycle import PHASES, RIDE, WASHOUT, StreamInput, TrackInput, make_plan, offline_axes, vehicle_packet
+from live.cycle import (
+    PHASES,
+    RIDE,
+    WASHOUT,
+    StreamInput,
+    TrackInput,
+    make_plan,
+    make_playback,
+    offline_axes,
+    vehicle_packet,
+)
 from live.ride import RideServer, run_recorded
 from live.robot_sim import run_robot_sim
 from live.rsi import format_rob, format_sen, parse_sen
 from live.safety import RANGE_MARGIN_DEG
+from mcas.errors import FieldError
 from mcas.motion import scale
 from mcas.plant.robocoaster import default_plant_profile
 from mcas.registry import MCAS, get_mca
@@ -81,6 +92,19 @@ def test_simulator_axes_equal_the_offline_export(name, cycle):
     assert np.abs(rec.axes[rec.phases == RIDE] - off[:RIDE_CYCLES]).max() <= 1e-9
     assert np.abs(sim.axes[-1] - np.array(sim.start_axes)).max() <= 1e-9  # ramped back to RSI start
     assert rec.counts["unparsable"] == 0 and not any(e["kind"] == "clamp" for e in rec.events)
+    _assert_safe(sim, plan)
+
+
+def test_a_non_causal_mca_plays_its_precomputed_ride():
+    spec, plant, track = get_mca("ZyRo"), default_plant_profile(), get_track("s-curve")
+    assert not spec.causal
+    with pytest.raises(FieldError) as err:
+        make_plan(spec, spec.preset("default"), TrackInput(scale(track, K)), plant, 0.012)
+    assert err.value.field == "mca"
+    plan = make_playback(spec, spec.preset("default"), track, K, plant, 0.012, max_cycles=RIDE_CYCLES)
+    rec, sim, _ = _ride(plan)
+    off = offline_axes(spec, spec.preset("default"), track, K, plant, 0.012)
+    assert np.abs(rec.axes[rec.phases == RIDE] - off[:RIDE_CYCLES]).max() == 0.0
     _assert_safe(sim, plan)
 
 
@@ -236,3 +260,38 @@ def test_ctrl_c_mid_ride_ramps_out_and_the_ride_is_stored(tmp_path):
     phases = ride["arrays"]["phases"]
     assert PHASES[phases[-1]] == "done" and (phases == RIDE).sum() < 3719  # cut short, then ramped out
     assert ride["arrays"]["axes"].shape == (phases.size, 6)
+
+
+def test_cli_says_a_non_causal_mca_plays_its_precomputed_ride(capsys):
+    from service.cli import main
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = main(["ride", "--mca", "zyro", "--no-store", "--wait", "0.3", "--port", str(port), "--json"])
+    err = capsys.readouterr().err
+    assert code == 1  # no controller answered within --wait
+    assert "ZyRo is not causal" in err and "precomputed ride" in err
+    assert main(["ride", "--mca", "zyro", "--no-store", "--input", "udp:50999"]) == 2
+    assert "--input: ZyRo is not causal" in capsys.readouterr().err
+
+
+def test_rides_list_show_export(tmp_path, capsys):
+    from service.cli import main
+    from studies.store import Store
+
+    db = f"sqlite:///{tmp_path / 'rides.db'}"
+    store = Store(db)
+    setup = {"mca": "CLRN", "source": "preset default", "input": "s-curve"}
+    rec, _, ride_id = _ride(_plan(max_cycles=30), setup, store=store)
+    store.close()
+    assert main(["rides", "list", "--db", db]) == 0
+    assert ride_id[:8] in capsys.readouterr().out
+    assert main(["rides", "show", ride_id[:8], "--db", db]) == 0
+    assert f"{rec.axes.shape[0]} cycles at 12 ms" in capsys.readouterr().out
+    out = tmp_path / "ride.csv"
+    assert main(["rides", "export", ride_id[:8], "--db", db, "--out", str(out)]) == 0
+    rows = np.genfromtxt(out, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    assert rows.size == rec.axes.shape[0]
+    np.testing.assert_allclose(np.column_stack([rows[f"A{i}"] for i in range(1, 7)]), rec.axes, atol=1e-10)
+    assert main(["rides", "show", "ffff", "--db", db]) == 2

@@ -61,10 +61,8 @@ function renderAxes(r) {
     const lo = Math.min(...series.axes_deg[i]);
     const hi = Math.max(...series.axes_deg[i]);
     const pad = Math.max(1, (hi - lo) * 0.2);
-    const margin = Math.min(hi - (limits.q_min?.[i] ?? -Infinity), (limits.q_max?.[i] ?? Infinity) - lo);
     const title = `${name} [deg] (range ${fmt(limits.q_min?.[i])} … ${fmt(limits.q_max?.[i])}, ` +
       `nearest limit ${fmt(Math.min(lo - limits.q_min?.[i], limits.q_max?.[i] - hi), 3)} deg away)`;
-    node.dataset.margin = String(margin);
     window.Plotly.react(node, traces, {
       title: { text: title, font: { size: 12 } },
       margin: { l: 52, r: 10, t: 30, b: 36 }, showlegend: false, shapes,
