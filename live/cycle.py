@@ -24,9 +24,9 @@ from live.safety import AxisLimits, Ramp, guard
 from mcas.errors import FieldError
 from mcas.motion import Target, scale
 from mcas.pipeline import simulate_ride
-from mcas.plant.kinematics import axes_from_poses, ee_pose_to_matrix, inverse, robot_from_profile
+from mcas.plant.kinematics import ee_pose_to_matrix, inverse, robot_from_profile
 from mcas.plant.profile import PlantProfile
-from mcas.plant.rsi_export import resample_pose
+from mcas.plant.rsi_export import resample_axes
 
 RAMP_IN, RIDE, WASHOUT, RAMP_OUT, DONE = range(5)
 PHASES = ("ramp_in", "ride", "washout", "ramp_out", "done")
@@ -314,9 +314,7 @@ def make_playback(spec, params, track, k: float, plant: PlantProfile, cycle: flo
 
 
 def offline_axes(spec, params, track, k: float, plant: PlantProfile, cycle: float) -> np.ndarray:
-    """The whole-ride axes (deg) on the RSI grid: the plant's EE pose resampled as the RSI export does,
-    then the robot's IK followed from q_start (the offline counterpart of a ride's RIDE cycles)."""
-    motion = simulate_ride(spec, params, track, k, plant)
-    _, poses = resample_pose(motion, cycle)
-    Q, _ = axes_from_poses(robot_from_profile(plant), poses)
-    return np.rad2deg(Q)
+    """The axes (deg) of ``simulate --export`` on the RSI grid (``resample_axes``: the plant's EE pose
+    resampled, then the robot's IK followed from q_start): what a ride's RIDE cycles command."""
+    _, _, axes = resample_axes(simulate_ride(spec, params, track, k, plant), cycle)
+    return np.rad2deg(axes)

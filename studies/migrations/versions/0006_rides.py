@@ -1,14 +1,14 @@
 """Live rides over RSI: ``ride`` (setup, timing, events as JSON; per-cycle axes compressed).
 
 Revision ID: 0006_rides
-Revises: 0005
+Revises: 0006
 """
 
 import sqlalchemy as sa
 from alembic import op
 
 revision = "0006_rides"
-down_revision = "0005"
+down_revision = "0006"
 branch_labels = None
 depends_on = None
 
