@@ -125,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                                    "(default) or 0.004")
     sim.set_defaults(func=cmd_simulate)
 
-    from service import analyze_cmd, mcas_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
+    from service import analyze_cmd, mcas_cmd, ride_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
 
     mcas_cmd.register(sub)
     studies_cmd.register(sub)
@@ -133,6 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
     analyze_cmd.register(sub)
     validate_cmd.register(sub)
     serve_cmd.register(sub)
+    ride_cmd.register(sub)
     return parser
 
 
