@@ -14,8 +14,11 @@ box hits all alike):
 * ``cec``: CEC 2014 functions (opfunu, benchmarks/cec_functions.py) on [-100, 100]^D, budget
   50·D, median final error f_best − f* over seeds.
 * ``overhead``: seconds per trial of ``study.optimize`` on a trivial objective (sum of squares,
-  D = 10, in-memory storage) for each sampler and for RandomSampler (Optuna's own cost per trial);
-  sampler overhead = time per trial − RandomSampler's; the ratio MVMO / CmaEs (target ≤ 1).
+  D = 10, in-memory storage) for each sampler and RandomSampler, and the seconds per trial spent
+  inside the sampler's five BaseSampler methods (timed on the instance); the ratio MVMO / CmaEs
+  (target ≤ 1).
+
+Parts not run keep their entry of an existing ``--out`` file (each part records its ``date``).
 
 Prints JSON and writes ``--out`` (benchmarks/results/optuna_sampler.json).
 """
@@ -88,14 +91,33 @@ def cec_run(func: str, dim: int, sampler: str, seed: int) -> dict:
     return {"best": study.best_value - f.f_global, "wall_s": time.perf_counter() - t0}
 
 
-def overhead_s(sampler: str, n_trials: int, dim: int = 10) -> float:
+SAMPLER_METHODS = ("infer_relative_search_space", "sample_relative", "sample_independent", "before_trial",
+                   "after_trial")
+
+
+def overhead_s(sampler: str, n_trials: int, dim: int = 10) -> tuple[float, float]:
+    """(seconds per trial of study.optimize, seconds per trial inside the sampler's five methods)."""
     def objective(trial: optuna.Trial) -> float:
         return sum(trial.suggest_float(f"x{i}", -5.0, 5.0) ** 2 for i in range(dim))
 
-    study = optuna.create_study(sampler=make(sampler, n_trials, 0))
+    smp = make(sampler, n_trials, 0)
+    inside = [0.0]
+
+    def timed(method):
+        def call(*a, **kw):
+            t = time.perf_counter()
+            try:
+                return method(*a, **kw)
+            finally:
+                inside[0] += time.perf_counter() - t
+        return call
+
+    for name in SAMPLER_METHODS:  # Optuna calls them on the instance: the wrappers see every call
+        setattr(smp, name, timed(getattr(smp, name)))
+    study = optuna.create_study(sampler=smp)
     t0 = time.perf_counter()
     study.optimize(objective, n_trials=n_trials)
-    return (time.perf_counter() - t0) / n_trials
+    return (time.perf_counter() - t0) / n_trials, inside[0] / n_trials
 
 
 def medians(runs: dict[str, list[dict]]) -> dict:
@@ -130,11 +152,10 @@ def markdown(out: dict) -> str:
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
     if "overhead" in out:
         o = out["overhead"]
-        lines += ["", "| sampler | ms per trial | sampler ms per trial (minus RandomSampler) |",
+        lines += ["", "| sampler | ms per trial (study.optimize) | ms per trial inside the sampler |",
                   "|---|---|---|"]
         for n, v in o["s_per_trial"].items():
-            extra = o["sampler_s_per_trial_minus_random"].get(n)
-            lines.append(f"| {n} | {1e3 * v:.2f} | {'' if extra is None else f'{1e3 * extra:.2f}'} |")
+            lines.append(f"| {n} | {1e3 * v:.2f} | {1e3 * o['sampler_s_per_trial'][n]:.3f} |")
     return "\n".join(lines)
 
 
@@ -167,10 +188,11 @@ def main() -> None:
             for seed in range(args.seeds):
                 for s in samplers:
                     runs[s].append(problem_run(prob, s, seed))
-            out["problems"][prob] = {"budget": PROBLEMS[prob]["budget"], **medians(runs)}
+            out["problems"][prob] = {"budget": PROBLEMS[prob]["budget"], "date": out["date"],
+                                     **medians(runs)}
             print(prob, {s: out["problems"][prob][s]["median"] for s in samplers}, flush=True)
     if "cec" in parts:
-        out["cec2014"] = {"dim": args.dim, "budget": 50 * args.dim, "funcs": {}}
+        out["cec2014"] = {"dim": args.dim, "budget": 50 * args.dim, "date": out["date"], "funcs": {}}
         for func in args.funcs.split(","):
             runs = {s: [] for s in samplers}
             for seed in range(args.seeds):
@@ -180,19 +202,21 @@ def main() -> None:
             print(func, {s: out["cec2014"]["funcs"][func][s]["median"] for s in samplers}, flush=True)
     if "overhead" in parts:
         names = ["random", *samplers]
-        timings: dict[str, list[float]] = {n: [] for n in names}
+        timings: dict[str, list[tuple[float, float]]] = {n: [] for n in names}
         for _ in range(args.repeats):  # interleaved
             for n in names:
                 timings[n].append(overhead_s(n, args.overhead_trials))
-        per_trial = {n: statistics.median(v) for n, v in timings.items()}
-        sampler_s = {n: per_trial[n] - per_trial["random"] for n in samplers}
+        per_trial = {n: statistics.median(v[0] for v in vs) for n, vs in timings.items()}
+        inside = {n: statistics.median(v[1] for v in vs) for n, vs in timings.items()}
         out["overhead"] = {
             "trials": args.overhead_trials, "dim": 10, "repeats": args.repeats, "storage": "in-memory",
-            "s_per_trial": per_trial, "sampler_s_per_trial_minus_random": sampler_s,
+            "date": out["date"], "s_per_trial": per_trial, "sampler_s_per_trial": inside,
             "ratio_mvmo_to_cmaes_per_trial": per_trial["mvmo"] / per_trial["cmaes"],
-            "ratio_mvmo_to_cmaes_sampler_overhead": sampler_s["mvmo"] / sampler_s["cmaes"],
+            "ratio_mvmo_to_cmaes_sampler": inside["mvmo"] / inside["cmaes"],
         }
         print("overhead", json.dumps(out["overhead"]), flush=True)
+    if args.out.exists():  # parts not run this time are kept from the file
+        out = {**json.loads(args.out.read_text()), **out}
     out["machine"]["load_avg_end"] = list(os.getloadavg())
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(out, indent=2) + "\n")
