@@ -174,9 +174,9 @@ def test_resume_from_storage_rebuilds_the_archive_and_continues_the_d_chain(tmp_
 
 
 def clrn_problem():
-    from studies.config import StudyConfig
+    from studies.config import Study
 
-    return StudyConfig(mca="CLRN", budget=500, preset="default", scale=0.5, track="s-curve").problem()
+    return Study.submit(dict(mca="CLRN", budget=500, preset="default", scale=0.5, track="s-curve")).problem()
 
 
 INFEASIBLE_PENALTY = 1e6
