@@ -252,15 +252,22 @@ def _step(x, y, ref, c_ref, s_ref):
     """The angle of the vector (x, y) nearest ``ref`` (cos/sin of ``ref`` given).
 
     ref + atan2(ref × v, ref · v): for the small step of one sample the atan is its series
-    (|t| < 0.05, 7 terms, error < 1e-20), so a ride needs no atan2 per angle and sample.
+    (|t| < 1e-3: 3 terms, |t| < 0.05: 7 terms; error < 1e-20), so a ride needs no atan2 per angle
+    and sample.
     """
     dot = x * c_ref + y * s_ref
     cross = y * c_ref - x * s_ref
-    if dot > 0.0 and abs(cross) < 0.05 * dot:
-        t = cross / dot
-        u = t * t
-        return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0 + u * (-1.0 / 7.0 + u * (
-            1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0)))))))
+    if dot > 0.0:
+        a = abs(cross)
+        if a < 1e-3 * dot:
+            t = cross / dot
+            u = t * t
+            return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0)))
+        if a < 0.05 * dot:
+            t = cross / dot
+            u = t * t
+            return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0 + u * (-1.0 / 7.0 + u * (
+                1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0)))))))
     return ref + math.atan2(cross, dot)
 
 

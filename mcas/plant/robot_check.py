@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from mcas.kernels import compiled
+from mcas.kernels import compiled, inlined
 from mcas.kernels.arrays import gradient_columns
 from mcas.plant.kinematics import OUT_OF_REACH, WRIST_SINGULAR, Kinematics
 
@@ -37,54 +37,51 @@ CHECK_ASSUMPTIONS = (
 )
 
 
+@inlined
+def _rate(Q, k, j, h, n):
+    """numpy.gradient(Q[:, j], h, edge_order=2) at sample k."""
+    if k == 0:
+        return (-1.5 * Q[0, j] + 2.0 * Q[1, j] - 0.5 * Q[2, j]) / h
+    if k == n - 1:
+        return (0.5 * Q[n - 3, j] - 2.0 * Q[n - 2, j] + 1.5 * Q[n - 1, j]) / h
+    return (Q[k + 1, j] - Q[k - 1, j]) / (2.0 * h)
+
+
 @compiled
 def _check_axes(Q, h, q_min, q_max, qd_max, qdd_max, status):
-    """Per-axis min, max, peak |rate|, peak |accel| (6, 4) and the first violation
+    """Per-axis min, max, peak |rate|, peak |accel| (m, 4) and the first violation
     (sample, axis, limit index into LIMITS; -1 when none) of the axis history Q (n, m)."""
     n, m = Q.shape
+    Qd = np.empty((n, m))
+    for k in range(n):
+        for j in range(m):
+            Qd[k, j] = _rate(Q, k, j, h, n)
     stats = np.empty((m, 4))
-    first = np.array([-1, -1, -1])
-    qd = np.empty(n)
     for j in range(m):
-        lo, hi, pr, pa = Q[0, j], Q[0, j], 0.0, 0.0
-        for k in range(n):
-            if k == 0:
-                qd[k] = (-1.5 * Q[0, j] + 2.0 * Q[1, j] - 0.5 * Q[2, j]) / h
-            elif k == n - 1:
-                qd[k] = (0.5 * Q[n - 3, j] - 2.0 * Q[n - 2, j] + 1.5 * Q[n - 1, j]) / h
-            else:
-                qd[k] = (Q[k + 1, j] - Q[k - 1, j]) / (2.0 * h)
-        for k in range(n):
-            q = Q[k, j]
-            lo = min(lo, q)
-            hi = max(hi, q)
-            if k == 0:
-                a = (-1.5 * qd[0] + 2.0 * qd[1] - 0.5 * qd[2]) / h
-            elif k == n - 1:
-                a = (0.5 * qd[n - 3] - 2.0 * qd[n - 2] + 1.5 * qd[n - 1]) / h
-            else:
-                a = (qd[k + 1] - qd[k - 1]) / (2.0 * h)
-            pr = max(pr, abs(qd[k]))
-            pa = max(pa, abs(a))
-            if first[0] < 0 or k < first[0]:
+        stats[j, 0], stats[j, 1], stats[j, 2], stats[j, 3] = Q[0, j], Q[0, j], 0.0, 0.0
+    first = np.array([-1, -1, -1])
+    for k in range(n):
+        if status[k] & 2 and first[0] < 0:
+            first[0], first[1], first[2] = k, -1, 4
+        for j in range(m):
+            q, qd = Q[k, j], Qd[k, j]
+            a = _rate(Qd, k, j, h, n)
+            stats[j, 0] = min(stats[j, 0], q)
+            stats[j, 1] = max(stats[j, 1], q)
+            stats[j, 2] = max(stats[j, 2], abs(qd))
+            stats[j, 3] = max(stats[j, 3], abs(a))
+            if first[0] < 0:
                 limit = -1
                 if q < q_min[j]:
                     limit = 0
                 elif q > q_max[j]:
                     limit = 1
-                elif abs(qd[k]) > qd_max[j]:
+                elif abs(qd) > qd_max[j]:
                     limit = 2
                 elif abs(a) > qdd_max[j]:
                     limit = 3
                 if limit >= 0:
                     first[0], first[1], first[2] = k, j, limit
-        stats[j, 0], stats[j, 1], stats[j, 2], stats[j, 3] = lo, hi, pr, pa
-    for k in range(n):
-        if first[0] >= 0 and k > first[0]:
-            break
-        if status[k] & 2:
-            first[0], first[1], first[2] = k, -1, 4
-            break
     return stats, first
 
 
