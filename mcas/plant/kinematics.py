@@ -63,18 +63,20 @@ def radians(q_deg: Any) -> np.ndarray:
 class Kinematics(Protocol):
     """What the plant needs from a kinematic plant: the axes of an EE pose history and their limits.
 
-    Limits are arrays over the axes in SI (rad, rad/s, rad/s² for revolute axes); ``axis_unit`` is
-    the unit the reports use ("deg" for revolute axes) and ``to_report_unit`` converts to it.
+    Limits are sequences over the axes in SI (rad, rad/s, rad/s² for revolute axes; ``limit_arrays``
+    as float arrays); ``axis_unit`` is the unit the reports use ("deg" for revolute axes) and
+    ``to_report_unit`` converts to it.  A hexapod would be another implementation (actuator
+    lengths in m), selected by the profile's ``robot.kind`` (:data:`KINEMATICS_KINDS`).
     """
 
     kind: str
     name: str
     axis_names: tuple[str, ...]
     axis_unit: str
-    q_min: np.ndarray
-    q_max: np.ndarray
-    qd_max: np.ndarray
-    qdd_max: np.ndarray
+    q_min: tuple[float, ...]
+    q_max: tuple[float, ...]
+    qd_max: tuple[float, ...]
+    qdd_max: tuple[float, ...]
     assumptions: tuple[str, ...]
 
     def solve(self, poses: np.ndarray, trig: np.ndarray | None = None
