@@ -58,6 +58,7 @@ study = Table(
     Column("best_cost", Float, nullable=True),
     Column("best_MF", Integer, nullable=True),
     Column("best_k_S", Float, nullable=True),
+    Column("best_drivable", Boolean, nullable=True),  # the robot can drive the best trial's ride
     Column("error", Text, nullable=True),
     Column("idempotency_key", String(200), nullable=True, unique=True, index=True),  # the POST's header
     Column("created_at", DateTime(timezone=True), nullable=False, index=True),

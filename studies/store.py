@@ -395,7 +395,8 @@ class Store:
             values: dict[str, Any] = {"n_trials": n, "updated_at": t}
             if best:
                 values.update({"best_number": best.get("number"), "best_cost": best.get("cost"),
-                               "best_MF": best.get("MF"), "best_k_S": best.get("k_S")})
+                               "best_MF": best.get("MF"), "best_k_S": best.get("k_S"),
+                               "best_drivable": best.get("drivable")})
             conn.execute(update(study).where(study.c.id == study_id).values(**values))
             if lease_ttl_s is not None:
                 conn.execute(update(job).where(job.c.study_id == study_id).values(

@@ -20,7 +20,7 @@ TABLE_TRACK = "s-curve"
 
 def best_mf_table(store: Store, sweep_id: str | None = None, track: str | None = None) -> dict[str, Any]:
     """{"track", "ride_set", "tracks", "scales", "mcas", "cells": {mca: {scale: {MF, study_id, k_S, k_S1,
-    cost}}}}.
+    cost, drivable}}}}.
 
     A cell holds the best finished study (highest MF, then lowest cost) on ``track`` (a ride set
     is named by its comma-joined rides; its MF is the worst ride's) at a fixed outer scale k;
@@ -28,7 +28,9 @@ def best_mf_table(store: Store, sweep_id: str | None = None, track: str | None =
     sweep's own track (the track of its first study), else the s-curve of Tab. 5.11.  ``tracks``
     lists every track (or ride set) with a fixed-k study, to choose from.
     ``k_S1`` = k_S/k is what the MCA itself delivers of the requested k (eq. 5.15); a fixed-k
-    study judges C4* on it (``tuner.cost.FIXED_K_SCALE_CRITERION``).
+    study judges C4* on it (``tuner.cost.FIXED_K_SCALE_CRITERION``).  ``drivable`` says whether the
+    robot can drive the cell's best ride (False: it cannot, so the study found no drivable candidate;
+    None: stored before the robot check).
     """
     studies = [s for s in store.list_studies(sweep_id=sweep_id, config=False) if s["scale"] is not None]
     if track is None:
@@ -41,7 +43,7 @@ def best_mf_table(store: Store, sweep_id: str | None = None, track: str | None =
         cur = cells.setdefault(s["mca"], {}).get(key)
         k_S1 = None if s["best_k_S"] is None else s["best_k_S"] / s["scale"]
         cand = {"MF": s["best_MF"], "study_id": s["id"], "k_S": s["best_k_S"], "k_S1": k_S1,
-                "cost": s["best_cost"],
+                "cost": s["best_cost"], "drivable": s.get("best_drivable"),
                 "status": s["status"], "n_trials": s["n_trials"], "budget": s["budget"]}
         if cur is None or (cand["MF"], -(cand["cost"] or 0.0)) > (cur["MF"], -(cur["cost"] or 0.0)):
             cells[s["mca"]][key] = cand
