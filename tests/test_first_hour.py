@@ -156,6 +156,16 @@ def test_the_main_jobs_next_steps_lead_to_its_page_and_its_row_of_the_table(caps
     code, js, _ = run_cli(capsys, "table", "--json", "--db", db)
     (free,) = json.loads(js)["k_free"]
     assert free["study_id"] == sid and free["k"] == "free" and free["MF"] is not None
+    code, js, _ = run_cli(capsys, "studies", "list", "--json", "--db", db)
+    assert json.loads(js)[0]["kind"] == {"rides": "track", "n_rides": 1, "csv_rides": False, "k": "free",
+                                         "scales": []}
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from service.api import ApiSettings, create_app
+
+    with TestClient(create_app(ApiSettings(db_url=db, token="next-steps-token-0123456789"))) as client:
+        assert client.get("/api/table").json()["k_free"] == [free]
 
 
 def test_list_api_and_hints_tell_ride_sets_csv_rides_and_multi_scale_studies_apart(capsys, tmp_path):
