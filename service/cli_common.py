@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from mcas.errors import McatuneError
 from service.encoding import dump_json
 
 __all__ = ["InputError", "Interrupted", "announce_compile", "dump_json", "rsi_cycle"]
@@ -47,8 +48,9 @@ def announce_compile() -> bool:
     return True
 
 
-class InputError(ValueError):
-    """A user-input problem reported as one line with exit code 2."""
+class InputError(McatuneError):
+    """A user-input problem of the command line itself (flags that do not go together), reported
+    like every :class:`~mcas.errors.McatuneError`: one line, exit code 2."""
 
 
 class Interrupted(Exception):

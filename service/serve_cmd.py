@@ -57,7 +57,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     except Exception as exc:  # noqa: BLE001 - a database that fails its health check: one line, exit 2
         raise InputError(f"--db: the study database {display_url(store.url)} fails its health check: "
                          f"{str(getattr(exc, 'orig', None) or exc).strip().splitlines()[0]}") from None
-    token = os.environ.get("MCATUNE_TOKEN")
+    token, source = os.environ.get("MCATUNE_TOKEN"), "MCATUNE_TOKEN"
     if not token:
         path = default_token_path() if args.token_file is None else args.token_file
         try:
@@ -69,8 +69,10 @@ def cmd_serve(args: argparse.Namespace) -> int:
                   f"  Authorization: Bearer {token}", file=sys.stderr, flush=True)
         else:
             print(f"mcatune: API token read from {path}", file=sys.stderr, flush=True)
+        source = f"the token in {path}"
     try:
-        settings = ApiSettings.from_env(db_url=args.db, token=token, max_budget=args.max_budget,
+        settings = ApiSettings.from_env(db_url=args.db, token=token, token_source=source,
+                                        max_budget=args.max_budget,
                                         max_body_bytes=args.max_body_bytes)
     except SettingsError as exc:
         raise InputError(str(exc)) from None
@@ -82,7 +84,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
           f"(docs at /docs)", file=sys.stderr, flush=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level,
                 limit_concurrency=limits.limit_concurrency, access_log=args.access_log,
-                http=deadline_protocol(limits.request_timeout_s), timeout_keep_alive=5)
+                http=deadline_protocol(limits.request_timeout_s, limits.max_header_bytes),
+                timeout_keep_alive=5)
     return 0
 
 

@@ -13,7 +13,7 @@ from pydantic import ConfigDict, TypeAdapter, ValidationError
 import criteria
 from criteria.profile import SCALE_CRITERIA
 from mcas.algorithms.base import MCASpec, make_params
-from mcas.errors import FieldError, names
+from mcas.errors import FieldError, McatuneError, names, read_input_file
 from mcas.plant.profile import PlantProfile, load_plant_profile
 from mcas.registry import get_mca
 from mcas.tracks import get_track
@@ -40,15 +40,13 @@ def check_scale(k: Any) -> float:
 def read_params_file(path: str | Path) -> Mapping[str, Any]:
     """The mapping {name: value} (or {params: {...}}) of a YAML/JSON parameter file, unchecked."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ValueError(f"params file {path}: {exc.strerror}") from None
+        data = yaml.safe_load(read_input_file(path))
     except yaml.YAMLError as exc:
-        raise ValueError(f"params file {path}: not valid YAML/JSON ({exc.__class__.__name__})") from None
+        raise McatuneError(f"params file {path}: not valid YAML/JSON ({exc.__class__.__name__})") from None
     if isinstance(data, Mapping) and "params" in data and isinstance(data["params"], Mapping):
         data = data["params"]
     if not isinstance(data, Mapping):
-        raise ValueError(f"params file {path}: expected a mapping of parameter names to values")
+        raise McatuneError(f"params file {path}: expected a mapping of parameter names to values")
     return data
 
 
@@ -92,19 +90,19 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
             params = parameter_preset(spec, preset)
     try:
         tr = get_track(track) if isinstance(track, str) else track
-    except OSError as exc:
-        raise FieldError("track", str(exc)) from None
+    except McatuneError as exc:
+        raise exc.within("track") from None
     try:
         pl = plant if isinstance(plant, PlantProfile) else load_plant_profile(plant)
-    except OSError as exc:
-        raise FieldError("plant", str(exc)) from None
+    except McatuneError as exc:
+        raise exc.within("plant") from None
     if scale_criterion not in SCALE_CRITERIA:
         raise FieldError("scale_criterion",
                          f"must be one of {names(SCALE_CRITERIA)}, got {scale_criterion!r}")
     try:
         prof = study_profile(profile, scale_criterion)
-    except (ValueError, KeyError) as exc:
-        raise FieldError("criteria", str(exc).strip("'\"")) from None
+    except McatuneError as exc:
+        raise exc.within("criteria") from None
     return score(spec, params, tr, k, pl, prof, preset=preset or "custom")
 
 

@@ -15,6 +15,8 @@ import sys
 import time
 from typing import Any
 
+from mcas.errors import McatuneError
+from mcas.plant.robot_check import robot_text
 from service import formatting, outcome
 from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle
 from studies.bounds import bound_hits, bound_lines
@@ -33,13 +35,57 @@ def _store(args: argparse.Namespace, create: bool = True):
         raise InputError(f"--db: {exc}") from None
 
 
+WORKER_WAIT_DB_S = 60.0
+"""How long ``mcatune worker`` waits for a database that is not there yet (``--wait-db``)."""
+WAIT_POLL_S = 0.5
+
+
+def _may_appear(url: str | None) -> bool:
+    """Whether a database that cannot be opened may still appear: a SQLite file not created yet, or
+    a database server not answering yet (a file that is not a database never becomes one)."""
+    from studies.store import database_url, sqlite_file
+
+    path = sqlite_file(database_url(url))
+    return path is None or not path.exists()
+
+
+def _store_when_ready(args: argparse.Namespace):
+    """The worker's store, once its database exists and answers: a worker started together with
+    ``mcatune serve`` (systemd, a container) waits for the server to create and migrate it, at most
+    ``--wait-db`` seconds, saying so once."""
+    from studies.store import database_url
+
+    deadline = time.monotonic() + args.wait_db
+    said = False
+    while True:
+        try:
+            return _store(args, create=False)  # a worker never starts an empty database of its own
+        except InputError as exc:
+            if not _may_appear(args.db) or time.monotonic() >= deadline:
+                raise
+            if not said:
+                print(f"mcatune: worker: waiting up to {args.wait_db:g} s for the study database "
+                      f"{display_url(database_url(args.db))} ({str(exc).split(': ')[-1]}; --wait-db)",
+                      file=sys.stderr, flush=True)
+                said = True
+            time.sleep(WAIT_POLL_S)
+
+
 def _backend(args: argparse.Namespace):
     from tuner.backends import make_backend
 
-    workers = 1 if args.backend == "sequential" else args.workers
-    if workers < 1:
-        raise InputError(f"--workers: must be a positive integer, got {args.workers}")
+    workers = 1 if args.backend == "sequential" else _workers(args)
     return make_backend(args.backend, workers, address=getattr(args, "ray_address", None))
+
+
+def _workers(args: argparse.Namespace) -> int:
+    """``--workers``, checked by the backends' rule (:func:`tuner.backends.check_workers`)."""
+    from tuner.backends import check_workers
+
+    try:
+        return check_workers(args.workers)
+    except McatuneError as exc:
+        raise InputError(exc.message, field="--workers") from None
 
 
 def _progress_bar(args: argparse.Namespace, total: int, desc: str):
@@ -62,15 +108,14 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
     """The study of the command's arguments, validated as every face validates one (``Study``)."""
     from studies.config import Study
 
-    if args.workers < 1:
-        raise InputError(f"--workers: must be a positive integer, got {args.workers}")
+    _workers(args)
     params = {}
     if getattr(args, "params", None):
         from service.simulation import read_params_file
 
         try:
             params = dict(read_params_file(args.params))
-        except ValueError as exc:
+        except McatuneError as exc:
             raise InputError(f"--params: {exc}") from None
     params.update(_name_values(getattr(args, "param", None) or [], "--param"))
     fields = {"space": _space_ranges(getattr(args, "space", None) or [], mca, args.preset),
@@ -86,7 +131,7 @@ def _config_from_args(args: argparse.Namespace, mca: str, scale: float | None, s
         if args.tracks:
             del fields["track"]
         fields.update(ride_set_fields(args))
-    return Study.from_mapping(fields)
+    return Study.submit(fields)
 
 
 def _space_ranges(items: list[str], mca: str, preset: str) -> dict[str, dict[str, Any]]:
@@ -96,7 +141,7 @@ def _space_ranges(items: list[str], mca: str, preset: str) -> dict[str, dict[str
 
     try:
         own = {p.name: p.log for p in load_tuning_preset(mca, preset).space.params}
-    except ValueError:
+    except McatuneError:
         own = {}  # an unknown MCA or preset: the study's own check names it
     out: dict[str, dict[str, Any]] = {}
     for item in items:
@@ -121,7 +166,7 @@ def _name_values(items: list[str], flag: str) -> dict[str, Any]:
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name.strip():
-            raise InputError(f"{flag}: expected NAME=VALUE, got {item!r}")
+            raise InputError(f"expected NAME=VALUE, got {item!r}", field=f"{flag}")
         try:
             value = json.loads(text)
         except ValueError:
@@ -214,7 +259,8 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
                         "study_id": sid, "status": study["status"],
                         "best": {"number": best["number"], "params": best["params"], "cost": best["cost"],
                                  "MF": best["MF"], "G": [best["G1"], best["G2"], best["G3"], best["G4"]],
-                                 "feasible": best["feasible"], "k_S": best["k_S"], "k_S1": k_S1,
+                                 "feasible": best["feasible"], "drivable": best.get("drivable"),
+                                 "k_S": best["k_S"], "k_S1": k_S1,
                                  "k_a": best["k_a"],
                                  "e_f_sh": best["e_f_sh"],
                                  "penalties": {n: best[n] for n in PENALTY_COLUMNS},
@@ -238,6 +284,8 @@ def _report_single(store, sid: str, info: dict[str, Any], args: argparse.Namespa
             print("\n".join(f"  - {a}" for a in ride["report"]["assumptions"]))
             print()
             print(formatting.report_bits(ride["report"], study["mca"]))
+        if ride and "robot" in ride["report"]:
+            print(robot_text(ride["report"]["robot"]))
         print(f"\nbest trial #{best['number']}: cost F = {best['cost']:.6g}, MF = {best['MF']}, "
               f"k_S = {best['k_S']:.4f}" + ("" if k_S1 is None else f" (k_S1 = {k_S1:.4f})")
               + f", k_a = {best['k_a']:.4f}, e*_f,sh = {best['e_f_sh']:.4f}")
@@ -281,7 +329,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     mcas = mca_names() if args.mcas.lower() == "all" else [get_mca(m).name for m in args.mcas.split(",")]
     try:
         scales = [check_scale(float(s)) for s in args.scales.split(",") if s.strip()]
-    except ValueError as exc:
+    except (ValueError, McatuneError) as exc:
         raise InputError(f"--scales: {exc}") from None
     if not scales:
         raise InputError("--scales: give at least one scale factor")
@@ -436,8 +484,8 @@ def cmd_studies_resume(args: argparse.Namespace) -> int:
         print(f"study {sid} is already done ({study['n_trials']} trials): nothing to do", file=sys.stderr)
         return _report_study(store, sid, args, None, "done")
     if study["status"] == "running" and lease_is_live(study["job"]):  # as the API's 409
-        raise InputError(f"study_id: study {sid!r} is running (worker {study['job']['lease_owner']}); only a "
-                         "cancelled, failed or crashed study can be resumed")
+        raise InputError(f"study {sid!r} is running (worker {study['job']['lease_owner']}); only a "
+                         "cancelled, failed or crashed study can be resumed", field="study_id")
     store.requeue(sid)
     t0 = time.perf_counter()
     with _backend(args) as backend:
@@ -521,7 +569,7 @@ def _write_best_ride(store, sid: str, path: str, cycle: float) -> None:
     best = best_trial(t for t in store.trials(sid) if t["status"] == "ok")
     if best is None:
         raise InputError(f"study {sid}: no successful trial to export")
-    ride = replay(Study.from_mapping(store.get_study(sid)["config"]), best.params)
+    ride = replay(Study.stored(store.get_study(sid)["config"]), best.params)
     write_rsi_csv(ride.motion, path, cycle=cycle)
     print(f"best ride (trial #{best.number}) written to {path}", file=sys.stderr)
 
@@ -530,7 +578,9 @@ def cmd_worker(args: argparse.Namespace) -> int:
     """Take queued studies by lease and run them until the queue is empty (--once) or forever."""
     from studies.runner import DEFAULT_LEASE_TTL_S, run_study, worker_id
 
-    store = _store(args, create=False)  # a worker never starts an empty database of its own
+    if not 0 <= args.wait_db < float("inf"):
+        raise InputError(f"--wait-db: must be a finite number of seconds >= 0, got {args.wait_db}")
+    store = _store_when_ready(args)
     owner = args.name or worker_id()
     done = 0
     print(f"mcatune: worker {owner} takes queued studies from {store.url} ({args.backend} backend"
@@ -657,6 +707,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     wk.add_argument("--poll", type=float, default=2.0, help="seconds between queue polls (default 2)")
     wk.add_argument("--lease-ttl", type=float, default=None, help="lease time-to-live in s (default 120)")
     wk.add_argument("--name", default=None, help="worker name (default host:pid)")
+    wk.add_argument("--wait-db", type=float, default=WORKER_WAIT_DB_S, metavar="S",
+                    help="wait up to S seconds for a database not created (or a server not answering) "
+                         "yet, e.g. when started together with 'mcatune serve' "
+                         f"(default {WORKER_WAIT_DB_S:g})")
     _exec_args(wk, default_backend="sequential")
     _db_arg(wk)
     wk.set_defaults(func=cmd_worker)

@@ -60,6 +60,7 @@ study = Table(
     Column("best_k_S", Float, nullable=True),
     Column("error", Text, nullable=True),
     Column("idempotency_key", String(200), nullable=True, unique=True, index=True),  # the POST's header
+    Column("idempotency_hash", String(64), nullable=True),  # sha256 of the request that came with it
     Column("created_at", DateTime(timezone=True), nullable=False, index=True),
     Column("updated_at", DateTime(timezone=True), nullable=False),
 )
@@ -85,6 +86,7 @@ trial = Table(
     Column("runtime_s", Float, nullable=True),
     _created_at(),
     Column("rides", JSON(none_as_null=True), nullable=True),  # a ride set's per-ride results; else NULL
+    Column("drivable", Boolean, nullable=True),  # the robot check of the ride(s); NULL before it existed
 )
 
 checkpoint = Table(

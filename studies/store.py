@@ -9,7 +9,11 @@
   checkout, never a silently recreated empty database.  PostgreSQL connections are
   pre-pinged and time out after ``PG_CONNECT_TIMEOUT_S``.
 * :meth:`Store.check` is the health probe: a real query on every table (and SQLite's
-  ``PRAGMA quick_check``).
+  ``PRAGMA quick_check``), and a write in a transaction it rolls back (a read-only or immutable
+  file, a read-only PostgreSQL, fails it).
+* A SQLite error that says the file itself is damaged, unreadable or read-only (corrupt, not a
+  database, I/O error, read-only: :func:`reopens`) drops every pooled connection, so the next
+  request opens the file afresh: a file put back (or made writable again) is used at once.
 * The schema is created and upgraded by Alembic (own version table
   ``mcatune_alembic_version``) on first use.
 * A batch of trials, the optimiser checkpoint and the study's progress are
@@ -31,10 +35,22 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event, exc, func, insert, literal, select, text, update
+from sqlalchemy import (
+    Engine,
+    column,
+    create_engine,
+    event,
+    exc,
+    func,
+    insert,
+    literal,
+    select,
+    table,
+    update,
+)
 from sqlalchemy.engine import Connection, make_url
 
-from mcas.errors import names
+from mcas.errors import FieldError, names
 from studies import track_texts
 from studies.schema import (
     PENALTY_COLUMNS,
@@ -57,7 +73,7 @@ QUICK_CHECK_MAX_BYTES = 256 << 20
 QUICK_CHECK_EVERY_S = 30.0
 """... at most once per this period after a clean verdict (an open health endpoint must not let a
 client make the server read the whole file on every request)."""
-SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key"))
+SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key", "idempotency_hash"))
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
 KIND_COLUMNS = (study.c.config["scales"].label("config_scales"),
                 study.c.config["track_csv"].label("config_track_csv"),
@@ -67,6 +83,8 @@ so a list never loads the configurations."""
 SUMMARY_SELECT = select(*SUMMARY_COLUMNS, *KIND_COLUMNS)
 STUDY_COUNT = select(func.count()).select_from(study)
 """Built once: constructing a select of 20 columns costs more than SQLite running it."""
+VERSION_TABLE = table("mcatune_alembic_version", column("version_num"))
+"""Alembic's version table (the health check's rolled-back write updates its one row)."""
 WRITE_OPTION = "mcatune_write"
 """Execution option marking a write transaction (SQLite: BEGIN IMMEDIATE)."""
 
@@ -77,6 +95,14 @@ class StoreError(RuntimeError):
 
 class LeaseLost(StoreError):
     """The job's lease is held by another worker now: this writer must stop."""
+
+
+class IdempotencyConflict(StoreError):
+    """An ``idempotency_key`` already stored with a different request (``study_id``: the one it queued)."""
+
+    def __init__(self, key: str, study_id: str) -> None:
+        super().__init__(f"idempotency key {key!r} was used for another request (study {study_id})")
+        self.study_id = study_id
 
 
 class StoreUnavailable(StoreError):
@@ -93,6 +119,17 @@ def is_unavailable(err: BaseException) -> bool:
         return False
     return isinstance(err, (exc.OperationalError, exc.InterfaceError, exc.DatabaseError,
                             exc.TimeoutError, exc.DisconnectionError))
+
+
+SQLITE_REOPEN_CODES = {8: "SQLITE_READONLY", 10: "SQLITE_IOERR", 11: "SQLITE_CORRUPT", 26: "SQLITE_NOTADB"}
+"""Primary SQLite result codes after which a connection's view of the file is not to be trusted."""
+
+
+def reopens(err: BaseException) -> bool:
+    """Whether a SQLite driver error means the file, not the statement, is at fault (its primary
+    result code is one of :data:`SQLITE_REOPEN_CODES`): the pool is then dropped and re-opened."""
+    code = getattr(err, "sqlite_errorcode", None)
+    return isinstance(code, int) and (code & 0xFF) in SQLITE_REOPEN_CODES
 
 
 def display_url(url: str) -> str:
@@ -167,6 +204,12 @@ def make_engine(url: str, busy_timeout_s: float = SQLITE_BUSY_TIMEOUT_S) -> Engi
                 if _identity(path) != born:
                     raise StoreUnavailable(f"the study database {path} was deleted or replaced while in use "
                                            "(restore it, or restart on the file you mean)")
+
+        @event.listens_for(engine, "handle_error")
+        def _reopen_on_file_errors(ctx):  # pragma: no cover - via engine use
+            if reopens(ctx.original_exception):
+                ctx.is_disconnect = True  # this connection and the rest of the pool are discarded
+                ctx.invalidate_pool_on_disconnect = True
 
         @event.listens_for(engine, "connect")
         def _sqlite_pragmas(dbapi_conn, _record):  # pragma: no cover - exercised via engine use
@@ -243,28 +286,43 @@ class Store:
     def check(self) -> None:
         """Raise unless the database answers a real query on every table of the schema at the
         migrated revision (SQLite: and ``PRAGMA quick_check`` finds no damage, for files up to
-        ``QUICK_CHECK_MAX_BYTES``, every ``QUICK_CHECK_EVERY_S`` at most).  ``StoreUnavailable`` or
-        the driver's error otherwise."""
+        ``QUICK_CHECK_MAX_BYTES``, every ``QUICK_CHECK_EVERY_S`` at most) and takes a write (an
+        update of the version row, rolled back).  ``StoreUnavailable`` or the driver's error
+        otherwise."""
+        self._check_reads()
+        try:
+            with self.engine.connect() as conn:
+                conn.execution_options(**{WRITE_OPTION: True})  # SQLite: BEGIN IMMEDIATE, the write lock
+                with conn.begin() as tx:
+                    conn.execute(update(VERSION_TABLE).values(version_num=VERSION_TABLE.c.version_num))
+                    tx.rollback()
+        except exc.DBAPIError as err:
+            reason = (str(err.orig or err).strip().splitlines() or [type(err).__name__])[0]
+            raise StoreUnavailable(f"reads work but writes fail: {reason}") from err
+
+    def _check_reads(self) -> None:
         with self.engine.connect() as conn:
-            if not conn.execute(text("SELECT version_num FROM mcatune_alembic_version")).first():
+            if not conn.execute(select(VERSION_TABLE.c.version_num)).first():
                 raise StoreUnavailable("the schema has no migration version")
-            for table in metadata.sorted_tables:
-                conn.execute(select(literal(1)).select_from(table).limit(1)).all()
+            for each in metadata.sorted_tables:
+                conn.execute(select(literal(1)).select_from(each).limit(1)).all()
             path = sqlite_file(self.url)
             due = time.monotonic() - self._quick_checked >= QUICK_CHECK_EVERY_S
             if path is not None and due and path.stat().st_size <= QUICK_CHECK_MAX_BYTES:
                 verdict = conn.exec_driver_sql("PRAGMA quick_check(1)").scalar()
                 if verdict != "ok":
+                    self.engine.dispose()  # a damaged file put back is read afresh on the next check
                     raise StoreUnavailable(f"SQLite integrity check: {verdict}")
                 self._quick_checked = time.monotonic()
 
     # -- studies --------------------------------------------------------------------------
     def create_study(self, fields: Mapping[str, Any], config: Mapping[str, Any],
-                     idempotency_key: str | None = None) -> str:
+                     idempotency_key: str | None = None, request_hash: str | None = None) -> str:
         """Insert a queued study and its job in one transaction; returns the new id.  With an
-        ``idempotency_key`` already stored (a retried request), returns that study's id instead."""
+        ``idempotency_key`` already stored (a retried request), returns that study's id instead, or
+        raises :class:`IdempotencyConflict` when it was stored with another ``request_hash``."""
         if idempotency_key is not None:
-            known = self._study_with_key(idempotency_key)
+            known = self._study_with_key(idempotency_key, request_hash)
             if known is not None:
                 return known
         sid = str(uuid.uuid4())
@@ -274,22 +332,32 @@ class Store:
                "sampler": fields["sampler"], "seed": fields.get("seed"), "budget": int(fields["budget"]),
                "batch_size": int(fields.get("batch_size") or 0),
                "sweep_id": fields.get("sweep_id"), "n_trials": 0, "created_at": t, "updated_at": t,
-               "idempotency_key": idempotency_key}
+               "idempotency_key": idempotency_key,
+               "idempotency_hash": request_hash if idempotency_key is not None else None}
         try:
             with self.transaction() as conn:
                 conn.execute(insert(study), {**row, "config": track_texts.stash(conn, config)})
                 conn.execute(insert(job), {"study_id": sid, "state": "queued", "cancel_requested": False,
                                            "attempts": 0, "updated_at": t})
         except exc.IntegrityError:
-            known = self._study_with_key(idempotency_key) if idempotency_key is not None else None
+            known = (self._study_with_key(idempotency_key, request_hash) if idempotency_key is not None
+                     else None)
             if known is None:
                 raise
             return known  # a concurrent retry with the same key won the insert
         return sid
 
-    def _study_with_key(self, key: str) -> str | None:
+    def _study_with_key(self, key: str, request_hash: str | None) -> str | None:
+        """The study stored with ``key`` (None: none); a different stored hash is a conflict (a study
+        stored without one, before the hash was kept, matches any)."""
         with self.engine.connect() as conn:
-            return conn.execute(select(study.c.id).where(study.c.idempotency_key == key)).scalar()
+            row = conn.execute(select(study.c.id, study.c.idempotency_hash)
+                               .where(study.c.idempotency_key == key)).first()
+        if row is None:
+            return None
+        if None not in (row.idempotency_hash, request_hash) and row.idempotency_hash != request_hash:
+            raise IdempotencyConflict(key, row.id)
+        return row.id
 
     def get_study(self, study_id: str) -> dict[str, Any]:
         with self.engine.connect() as conn:
@@ -346,7 +414,7 @@ class Store:
 
     def _page(self, q, sweep_id: str | None, status: str | None, offset: int, limit: int | None):
         if offset < 0 or (limit is not None and limit < 0):
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+            raise FieldError("offset", f"must be >= 0, got {offset}/{limit}")
         q = self._filtered(q, sweep_id, status).order_by(study.c.created_at, study.c.id)
         return q.offset(offset).limit(limit) if offset or limit is not None else q
 
@@ -362,7 +430,7 @@ class Store:
     def set_status(self, study_id: str, status: str, error: str | None = None,
                    conn: Connection | None = None) -> None:
         if status not in STUDY_STATUSES:
-            raise ValueError(f"status: must be one of {names(STUDY_STATUSES)}, got {status!r}")
+            raise FieldError("status", f"must be one of {names(STUDY_STATUSES)}, got {status!r}")
         stmt = update(study).where(study.c.id == study_id).values(status=status, error=error,
                                                                    updated_at=now())
         if conn is not None:
@@ -388,7 +456,8 @@ class Store:
                     row = {"study_id": study_id, "batch": tr.get("batch", batch), "created_at": t}
                     row.update({k: tr.get(k) for k in ("number", "params", "status", "error", "cost",
                                                        "MF", "G1", "G2", "G3", "G4", "k_S", "k_a",
-                                                       "e_f_sh", "runtime_s", "rides", *PENALTY_COLUMNS)})
+                                                       "e_f_sh", "runtime_s", "rides", "drivable",
+                                                       *PENALTY_COLUMNS)})
                     row["feasible"] = bool(tr.get("feasible", False))
                     rows.append(row)
                 conn.execute(insert(trial), rows)
@@ -430,7 +499,7 @@ class Store:
     def trials_page(self, study_id: str, offset: int = 0, limit: int = 100) -> list[dict[str, Any]]:
         """Trials ``offset .. offset + limit - 1`` in trial-number order (the REST API's paging)."""
         if offset < 0 or limit < 0:
-            raise ValueError(f"offset/limit: must be >= 0, got {offset}/{limit}")
+            raise FieldError("offset", f"must be >= 0, got {offset}/{limit}")
         with self.engine.connect() as conn:
             rows = conn.execute(select(trial).where(trial.c.study_id == study_id)
                                 .order_by(trial.c.number).offset(offset).limit(limit)).mappings()

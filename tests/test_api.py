@@ -52,7 +52,7 @@ def test_mcas_have_schemas_presets_and_tuning_presets(client):
     zyro = mcas["ZyRo"]
     gamma = next(p for p in zyro["params"] if p["name"] == "gamma")
     assert gamma["default"] == 20.0 and gamma["unit"] == "1/s" and gamma["bounds"] == [0.01, 100.0]
-    assert gamma["limits"] == [0.0, None]  # +inf is null in JSON
+    assert gamma["limits"] == [0.0, 1e5]  # open upper end: 10^3 x the upper tuning bound (LIMIT_DECADES)
     assert {"default", "thesis"} <= set(zyro["presets"]) and "AT1" in zyro["tuning_presets"]
 
 
@@ -257,7 +257,8 @@ def test_submit_with_sampler_options_stores_them(client):
     ({"track": "../../etc/passwd.csv"}, "body.track:"),
     ({"plant": "/etc/robot.yaml"}, "body.plant:"),
     ({"sampler_options": {"bogus": 1}}, "sampler_options.bogus:"),
-    ({"sampler": "mvmo-sh", "sampler_options": {"local_search_prob": 2}}, "sampler_options:"),
+    ({"sampler": "mvmo-sh", "sampler_options": {"local_search_prob": 2}},
+     "sampler_options.local_search_prob: must be in [0, 1], got 2"),
     ({"sampler_options": {"fs_fin": {"deep": 1}}}, "body.sampler_options.fs_fin"),
     ({"sampler_options": {"fs_fin": "Infinity"}}, "sampler_options"),
     ({"sampler_options": [1]}, "body.sampler_options:"),
@@ -428,7 +429,7 @@ def test_held_values_the_mca_cannot_run_are_refused_before_any_evaluation(client
     assert r.json()["message"] == "params.T_mpc: 1000000.0 outside its admissible range [0.001, 2.0]", r.text
     r = study(client, mca="ADRN", preset="default", params={"p1_max": 0.5})  # p10 = 0.92 outside
     assert r.status_code == 422, r.text
-    assert r.json()["message"].startswith("params: ADRNParams.p10: 0.92 outside [p1_min, p1_max]"), r.text
+    assert r.json()["message"].startswith("params.p10: 0.92 outside [p1_min, p1_max]"), r.text
 
 
 def test_sweep_queues_one_study_per_cell_and_table(client):

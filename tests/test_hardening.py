@@ -71,10 +71,12 @@ def test_study_list_and_table_page_in_sql_without_the_config(client):
     page = client.get("/api/studies", params={"limit": 1, "offset": 1}).json()
     assert page["total"] == 3 and [s["name"] for s in page["studies"]] == ["s1"]
     reads = [s for s in seen if "FROM study" in s and "count" not in s.lower()]
-    assert reads and all("config" not in s and "LIMIT" in s for s in reads), reads
+    whole = [s.replace("JSON_EXTRACT(study.config, ?)", "") for s in reads]  # a few small fields (kind)
+    assert reads and all("config" not in s.replace(" AS config_", "") and "LIMIT" in s for s in whole), reads
     seen.clear()
     assert client.get("/api/table").status_code == 200
-    assert seen and not any("study.config" in s for s in seen), seen
+    small = [s.replace("JSON_EXTRACT(study.config, ?)", "") for s in seen]
+    assert seen and not any("study.config" in s for s in small), seen
 
 
 # -- 5, 6, 8, 9: database faults ------------------------------------------------------------------
@@ -126,7 +128,7 @@ def test_deleted_sqlite_file_is_detected_and_never_recreated(client, db, tmp_pat
     assert client.get(f"/api/studies/{sid}").status_code in (200, 503)
     assert not path.exists()
     # a worker on that path refuses to start an empty database of its own
-    assert main(["worker", "--once", "--db", db]) == 2
+    assert main(["worker", "--once", "--wait-db", "0", "--db", db]) == 2
     assert not path.exists()
 
 
@@ -514,3 +516,246 @@ def _study_fields(store: Store, like: str) -> tuple[dict, dict]:
     row = store.get_study(like)
     fields = {k: row[k] for k in ("name", "mca", "scale", "preset", "track", "sampler", "seed", "budget")}
     return fields, row["config"]
+
+
+# -- issue 29: faults and protocol, against running servers where the socket matters --------------
+def _checkpointed(path: Path) -> bytes:
+    """The file's bytes once its WAL is folded in (the rows then live in the main file)."""
+    with sqlite3.connect(path) as conn:
+        conn.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+    return path.read_bytes()
+
+
+def _first(base: str, path: str, status: int, timeout_s: float = 10.0) -> httpx.Response:
+    """GET ``path`` until it answers ``status`` (bounded); the last answer."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        r = httpx.get(base + path, timeout=10)
+        if r.status_code == status or time.monotonic() > deadline:
+            return r
+        time.sleep(0.2)
+
+
+def test_a_truncated_sqlite_file_put_back_is_served_again_without_a_restart(procs, tmp_path, db):
+    base = serve(procs, tmp_path, db)
+    for seed in range(5):
+        r = httpx.post(f"{base}/api/studies", json=body(seed=seed), headers=AUTH, timeout=10)
+        assert r.status_code == 202
+    path = Path(db.removeprefix("sqlite:///"))
+    saved = _checkpointed(path)
+    os.truncate(path, 4096)
+    broken = httpx.get(f"{base}/api/health", timeout=10)
+    assert broken.status_code == 503 and "malformed" in broken.json()["database"], broken.text
+    with open(path, "r+b") as f:  # put back in place (same inode): a fresh connection finds it sound
+        f.write(saved)
+    with sqlite3.connect(path) as conn:
+        assert conn.execute("PRAGMA quick_check").fetchone() == ("ok",)
+    healed = _first(base, "/api/health", 200)
+    assert healed.status_code == 200 and healed.json()["status"] == "ok", healed.text
+    assert httpx.get(f"{base}/api/studies", timeout=10).json()["total"] == 5
+    assert httpx.post(f"{base}/api/studies", json=body(seed=9), headers=AUTH, timeout=10).status_code == 202
+
+
+def _immutable(paths: list[Path], on: bool) -> bool:
+    """``chattr +i`` / ``-i`` (root on ext4 here); False where the file system or user cannot."""
+    r = subprocess.run(["chattr", "+i" if on else "-i", *map(str, paths)], capture_output=True)
+    return r.returncode == 0
+
+
+def test_health_proves_it_can_write_an_immutable_database_is_degraded(procs, tmp_path, db):
+    base = serve(procs, tmp_path, db)
+    assert httpx.post(f"{base}/api/studies", json=body(), headers=AUTH, timeout=10).status_code == 202
+    path = Path(db.removeprefix("sqlite:///"))
+    _checkpointed(path)
+    files = sorted(path.parent.glob(path.name + "*"))  # the file, its WAL and shared-memory index
+    if not _immutable(files, True):
+        pytest.skip("chattr +i is not available here (needs root and a file system with the flag)")
+    try:
+        write = httpx.post(f"{base}/api/studies", json=body(seed=2), headers=AUTH, timeout=10)
+        health = httpx.get(f"{base}/api/health", timeout=10)
+    finally:
+        _immutable(files, False)
+    assert write.status_code == 503, write.text
+    assert health.status_code == 503 and health.json()["status"] == "degraded", health.text
+    assert "writes fail" in health.json()["database"], health.text
+    healed = _first(base, "/api/health", 200)  # writable again: healthy without a restart
+    assert healed.status_code == 200, healed.text
+    assert httpx.post(f"{base}/api/studies", json=body(seed=3), headers=AUTH, timeout=10).status_code == 202
+
+
+def test_an_idempotency_key_reused_with_a_different_body_is_a_409(client):
+    key = {"Idempotency-Key": "lab-pc-7f3a-0003", **AUTH}
+    first = client.post("/api/studies", json=body(), headers=key)
+    reordered = client.post("/api/studies", json=dict(reversed(list(body().items()))), headers=key)
+    other = client.post("/api/studies", json=body(seed=2), headers=key)
+    assert first.status_code == reordered.status_code == 202 and first.json()["id"] == reordered.json()["id"]
+    assert other.status_code == 409, other.text
+    assert other.json()["message"] == ("Idempotency-Key: key reused with a different request (it queued "
+                                       f"study {first.json()['id']})"), other.text
+    assert client.get("/api/studies").json()["total"] == 1
+
+
+@pytest.mark.parametrize("cells, field", [({"mcas": ["ZyRo", "zyro"], "scales": [0.4]}, "mcas.1"),
+                                          ({"mcas": ["ZyRo"], "scales": [0.4, 0.4]}, "scales.1")])
+def test_a_sweep_refuses_duplicate_mcas_and_scales_like_duplicate_tracks(client, cells, field):
+    r = client.post("/api/sweeps", json={"preset": "AT2", "budget": 20, "seed": 1, **cells}, headers=AUTH)
+    assert r.status_code == 422, r.text
+    assert r.json()["message"].startswith(f"{field}: ") and "listed twice" in r.json()["message"], r.text
+    assert client.get("/api/studies").json()["total"] == 0
+
+
+@pytest.mark.parametrize("ride", ["../../etc/passwd.csv", "/etc/passwd.csv", "rides\\\\lab.csv",
+                                  ".hidden.csv", "a\\nb.csv", "lab ride.csv"])
+@pytest.mark.parametrize("path", ["/api/studies", "/api/sweeps"])
+def test_ride_names_that_look_like_paths_are_refused_naming_the_field(client, ride, path):
+    cells = {"mca": "ZyRo"} if path == "/api/studies" else {"mcas": ["ZyRo"], "scales": [0.4]}
+    rides = {"tracks": ["s-curve", ride], "tracks_csv": {ride: csv_text()}}
+    r = client.post(path, json={"preset": "AT2", "budget": 20, "seed": 1, **cells, **rides}, headers=AUTH)
+    assert r.status_code == 422, r.text
+    message = r.json()["message"]
+    assert message.startswith("body.tracks.1: a ride name uses letters, digits"), message
+    assert client.get("/api/studies").json()["total"] == 0
+
+
+def test_safe_ride_names_are_stored_and_exported_as_given(client):
+    rides = {"tracks": ["s-curve", "Lab_ride-2.v1.csv"], "tracks_csv": {"Lab_ride-2.v1.csv": csv_text()}}
+    r = client.post("/api/studies", json={**body(), **rides}, headers=AUTH)
+    assert r.status_code == 202, r.text
+    assert client.get(f"/api/studies/{r.json()['id']}").json()["config"]["tracks"] == rides["tracks"]
+
+
+def test_every_parameter_of_every_mca_has_finite_limits_around_its_bounds():
+    from mcas.registry import MCAS
+
+    for spec in MCAS.values():
+        for entry in spec.schema():
+            if isinstance(entry["default"], bool):
+                continue
+            lo, hi = entry["limits"]
+            where = f"{spec.name}.{entry['name']}"
+            assert math.isfinite(lo) and math.isfinite(hi) and lo < hi, (where, lo, hi)
+            assert lo <= entry["bounds"][0] <= entry["bounds"][1] <= hi, (where, entry["bounds"], lo, hi)
+            assert lo <= entry["default"] <= hi, (where, entry["default"], lo, hi)
+
+
+@pytest.mark.parametrize("over, field", [
+    ({"space": {"q1": {"low": 1.0, "high": 1e308, "log": True}}}, "space.q1"),
+    ({"params": {"gamma": 1e308}}, "params.gamma"),
+    ({"params": {"r2": 1e12}}, "params.r2")])
+def test_a_range_or_held_value_beyond_the_limits_is_a_422_naming_it(client, over, field):
+    r = client.post("/api/studies", json={**body(), **over}, headers=AUTH)
+    assert r.status_code == 422, r.text
+    assert r.json()["message"].startswith(f"{field}: ") and "admissible range" in r.json()["message"], r.text
+
+
+def _raw_request(port: int, head: bytes, body: bytes = b"") -> tuple[int, bytes]:
+    """Send ``head`` (and ``body``) on a fresh loopback connection; (status, answer) read until close
+    or 10 s (a server that stops reading mid-request closes; what it answered first is kept)."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=10)
+    try:
+        try:
+            s.sendall(head + body)
+        except (BrokenPipeError, ConnectionResetError):
+            pass
+        answer = b""
+        try:
+            while b"\r\n\r\n" not in answer:
+                chunk = s.recv(65536)
+                if not chunk:
+                    break
+                answer += chunk
+        except (ConnectionResetError, TimeoutError):
+            pass
+    finally:
+        s.close()
+    return (int(answer.split(b" ", 2)[1]) if answer.startswith(b"HTTP/1.1 ") else 0), answer
+
+
+def test_headers_over_the_limit_answer_431_from_the_server(procs, tmp_path, db):
+    base = serve(procs, tmp_path, db)
+    port = int(base.rsplit(":", 1)[1])
+    start = b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n"
+    status, answer = _raw_request(port, start + b"X-Big: " + b"a" * (8 << 20) + b"\r\n\r\n")
+    assert status == 431 and b"max_header_bytes" in answer, answer[:300]
+    many = b"".join(b"X-Many-%d: %s\r\n" % (i, b"b" * 200) for i in range(200))  # 40 KB in small headers
+    status, answer = _raw_request(port, start + many + b"\r\n")
+    assert status == 431, answer[:300]
+    status, answer = _raw_request(port, start + b"X-Fine: " + b"c" * 20_000 + b"\r\n\r\n")
+    assert status == 200, answer[:300]
+    csv = csv_text(8000).encode()  # a large body in the same packet as its small head is no header
+    post = (b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: "
+            b"application/json\r\nAuthorization: Bearer " + TOKEN.encode() + b"\r\n"
+            b"Content-Length: %d\r\n\r\n")
+    payload = b'{"mca": "ZyRo", "scale": 0.4, "track_csv": ' + json_text(csv) + b"}"
+    status, answer = _raw_request(port, post % len(payload), payload)
+    assert status == 200, answer[:300]
+    limits = httpx.get(f"{base}/api/health", timeout=10).json()["assumptions"]
+    assert any("32768 bytes (431 beyond; max_header_bytes)" in a for a in limits), limits
+
+
+def json_text(raw: bytes) -> bytes:
+    import json
+
+    return json.dumps(raw.decode()).encode()
+
+
+def test_headers_over_the_limit_answer_431_in_the_app(client):
+    r = client.get("/api/health", headers={"X-Big": "a" * 40_000})
+    assert r.status_code == 431 and "max_header_bytes" in r.json()["message"], r.text
+    assert client.get("/api/health", headers={"X-Fine": "a" * 20_000}).status_code == 200
+
+
+def _worker(tmp_path: Path, db: str, *extra: str) -> subprocess.Popen:
+    env = _env()
+    env.pop("MCATUNE_DB", None)
+    return subprocess.Popen([os.sys.executable, "-m", "service.cli", "worker", "--once", "--db", db, *extra],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_a_worker_started_before_its_database_waits_for_it(tmp_path):
+    db = f"sqlite:///{tmp_path / 'later.db'}"
+    worker = _worker(tmp_path, db)
+    try:
+        first = worker.stderr.readline()  # the worker has looked for the file (and, before, given up)
+        Store(db).close()  # what `mcatune serve` does first: create and migrate
+        out, err = worker.communicate(timeout=120)
+    finally:
+        worker.kill()
+    assert worker.returncode == 0, first + err
+    assert "waiting up to 60 s for the study database" in first and "; --wait-db)" in first, first
+    assert "the queue is empty" in err, err
+
+
+def test_a_worker_waits_a_bounded_time_then_exits_2(tmp_path):
+    db = f"sqlite:///{tmp_path / 'never.db'}"
+    t0 = time.monotonic()
+    worker = _worker(tmp_path, db, "--wait-db", "1")
+    try:
+        out, err = worker.communicate(timeout=120)
+    finally:
+        worker.kill()
+    assert worker.returncode == 2 and time.monotonic() - t0 < 60, err
+    assert err.strip().splitlines()[-1].startswith("mcatune: error: --db: ") and "no such file" in err, err
+    assert not (tmp_path / "never.db").exists()
+
+
+BLAS_REPORT = """
+import json, sys
+from service.cli import main
+code = main(["simulate", "--mca", "ZyRo", "--scale", "0.4", "--json"])
+from threadpoolctl import threadpool_info
+pools = [(p["internal_api"], p["num_threads"]) for p in threadpool_info() if p["user_api"] == "blas"]
+print(json.dumps(pools), file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def test_a_cli_process_runs_blas_single_threaded():
+    env = {k: v for k, v in _env().items() if not k.endswith(("_NUM_THREADS", "_MAXIMUM_THREADS"))}
+    p = subprocess.run([os.sys.executable, "-c", BLAS_REPORT], env=env, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    import json
+
+    pools = json.loads(p.stderr.strip().splitlines()[-1])
+    assert pools and all(n == 1 for _, n in pools), pools

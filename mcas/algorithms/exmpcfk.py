@@ -25,6 +25,7 @@ for a held input, so the track-grid samples are the exact model trajectory in be
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -39,11 +40,12 @@ from mcas.blocks.linear_mpc import (
     Prediction,
     oversampling,
 )
+from mcas.errors import McatuneError
 from mcas.kernels import mpc as kernel
 from mcas.motion import G, MCAOutput, Target
 
 
-class ExMPCFKParamError(ValueError):
+class ExMPCFKParamError(McatuneError):
     """Bad exMPCFK parameter; the message names the field."""
 
 
@@ -71,7 +73,7 @@ class ExMPCFKParams:
                          "alpha limit pi*R = 9.51 m; thesis 10.86)")
     v_max: float = param(100.0, "m/s", (0.5, 100.0), "velocity limit |v_Sy|")
     a_max: float = param(14.0, "m/s^2", (0.5, 14.0), "acceleration limit |a_Sy|")
-    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|")
+    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|", limits=(0.0, math.pi / 2))
     omega_max: float = param(0.085, "rad/s", (0.01, 0.1047), "tilt-rate limit |omega_Sx|")
     omega_dot_max: float = param(0.19, "rad/s^2", (0.01, 0.2), "tilt-acceleration limit |omega_dot| "
                                  "(default 0.19 < the criterion 0.2; thesis 0.2)")
@@ -89,7 +91,7 @@ class ExMPCFKParams:
 def _integer(p: ExMPCFKParams, name: str) -> int:
     v = getattr(p, name)
     if not (abs(v - round(v)) < 1e-9 and round(v) >= 1):
-        raise ExMPCFKParamError(f"exMPCFK.{name}: must be a positive integer, got {v!r}")
+        raise ExMPCFKParamError(f"must be a positive integer, got {v!r}", field=f"exMPCFK.{name}")
     return int(round(v))
 
 

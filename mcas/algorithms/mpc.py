@@ -29,6 +29,7 @@ samples too.
 
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
 from functools import lru_cache
@@ -40,6 +41,7 @@ from mcas.blocks.linear_mpc import INTERIOR_MARGIN, OnlineQP, ParametricQP, Pred
 from mcas.blocks.lq_tracking import discretise_zoh
 from mcas.blocks.state_space import DiscreteStateSpace
 from mcas.blocks.vestibular import vestibular_model
+from mcas.errors import McatuneError
 from mcas.kernels import mpc as kernel
 from mcas.motion import G, MCAOutput, Target
 
@@ -47,7 +49,7 @@ VESTIBULAR = "OpRN"
 """Reduced Reid–Nahon vestibular model (eq. 4.24-4.25 with the OpRN row of Tab. B.1/B.2)."""
 
 
-class MPCParamError(ValueError):
+class MPCParamError(McatuneError):
     """Bad MPC* parameter; the message names the field."""
 
 
@@ -74,7 +76,7 @@ class MPCParams:
     r2: float = param(0.1, "-", (1e-4, 1e3), "weight of the increment of u2", log=True)
     S_max: float = param(9.0, "m", (0.5, 9.5), "position limit |S_y| (plant alpha limit pi*R = 9.51 m)")
     v_max: float = param(3.0, "m/s", (0.1, 100.0), "velocity limit |v_y|", log=True)
-    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|")
+    phi_max: float = param(0.5, "rad", (0.05, 0.5), "tilt limit |phi_S|", limits=(0.0, math.pi / 2))
     omega_max: float = param(0.09, "rad/s", (0.01, 0.1047), "tilt-rate limit delta_S")
     omega_dot_max: float = param(0.19, "rad/s^2", (0.01, 0.2), "tilt-acceleration limit |c1 (u1 - omega)|")
     du1_max: float = param(1.0, "rad/s", (1e-3, 10.0), "increment limit of u1 per MPC step", log=True)
@@ -84,7 +86,7 @@ class MPCParams:
 def _integer(p: MPCParams, name: str) -> int:
     v = getattr(p, name)
     if not (abs(v - round(v)) < 1e-9 and round(v) >= 1):
-        raise MPCParamError(f"MPC.{name}: must be a positive integer, got {v!r}")
+        raise MPCParamError(f"must be a positive integer, got {v!r}", field=f"MPC.{name}")
     return int(round(v))
 
 
@@ -118,7 +120,8 @@ def horizons(p: MPCParams) -> tuple[int, int]:
     """(Np, Nc); MPCParamError unless both are positive integers with Nc <= Np."""
     Np, Nc = _integer(p, "Np"), _integer(p, "Nc")
     if Nc > Np:
-        raise MPCParamError(f"MPC.Nc: control horizon {Nc} must not exceed the prediction horizon Np = {Np}")
+        raise MPCParamError(f"control horizon {Nc} must not exceed the prediction horizon Np = {Np}",
+                            field="MPC.Nc")
     return Np, Nc
 
 

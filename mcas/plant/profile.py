@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from mcas.errors import names
+from mcas.errors import FieldError, McatuneError, names, read_input_file
+from mcas.plant.kinematics import Kinematics, kinematics_from_mapping, kr500_1
 
 EE_COORDINATES = ("x_E", "y_E", "z_E", "phi_E", "theta_E", "psi_E")
 
@@ -61,6 +62,11 @@ class PlantProfile:
     pitch_margin: float = 0.9
     rsi_cycle: float = 0.012
     limits: WorkspaceLimits = field(default_factory=WorkspaceLimits)
+    robot: Kinematics = field(default_factory=kr500_1)
+    """The kinematic plant that drives the cabin (``robot:`` block; the KR 500-1 shipped)."""
+    require_drivable: bool = True
+    """A ride the robot cannot drive is infeasible (the KRSS check, thesis 4.7); False only for the
+    thesis comparison, which judges C1* on the box columns alone."""
     assumptions: tuple[str, ...] = (
         "plant: workspace box (x_E, y_E in [-3.2, 3.2] m, z_E in [1.8, 2.8] m, phi_E, theta_E in "
         "[-0.5, 0.5] rad, psi_E and alpha in [-pi, pi]) is an mcatune default, not the thesis's "
@@ -87,7 +93,7 @@ def _refuse_unknown(data: Mapping[str, Any], record: type, what: str) -> None:
     """A ValueError naming the keys of ``data`` that are no field of the dataclass ``record``."""
     unknown = set(data) - {f.name for f in fields(record)}
     if unknown:
-        raise ValueError(f"plant profile: unknown {what} {names(sorted(unknown))}")
+        raise McatuneError(f"plant profile: unknown {what} {names(sorted(unknown))}")
 
 
 def _limits_from_mapping(data: Mapping[str, Any]) -> WorkspaceLimits:
@@ -99,7 +105,7 @@ def _limits_from_mapping(data: Mapping[str, Any]) -> WorkspaceLimits:
         else:
             lo, hi = (float(v) for v in value)
             if not lo < hi:
-                raise ValueError(f"plant profile: limits.{key} lower bound must be below upper bound")
+                raise McatuneError(f"plant profile: limits.{key} lower bound must be below upper bound")
             kwargs[key] = (lo, hi)
     return WorkspaceLimits(**kwargs)
 
@@ -119,6 +125,12 @@ def plant_profile_from_mapping(data: Mapping[str, Any]) -> PlantProfile:
             kwargs[key] = str(value)
         elif key == "compensate_centripetal":
             kwargs[key] = bool(value)
+        elif key == "require_drivable":
+            if not isinstance(value, bool):
+                raise FieldError(f"plant.{key}", f"expected true or false, got {value!r}")
+            kwargs[key] = value
+        elif key == "robot":
+            kwargs[key] = kinematics_from_mapping(value, "plant.robot")
         else:
             kwargs[key] = float(value)
     return PlantProfile(**kwargs)
@@ -131,9 +143,9 @@ def load_plant_profile(path: str | Path | None = None, *, text: str | None = Non
         if path is None:
             text = resources.files("mcas.plant").joinpath("data/robocoaster.yaml").read_text()
         else:
-            text = Path(path).read_text()
+            text = read_input_file(path)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ValueError(f"plant profile {path or '<text>'}: not valid YAML ({exc})") from None
+        raise McatuneError(f"plant profile {path or '<text>'}: not valid YAML ({exc})") from None
     return plant_profile_from_mapping(data or {})

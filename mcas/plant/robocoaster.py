@@ -13,7 +13,9 @@ head feels:
 4. head acceleration a_H = a_C + R_S·(ω̇×d + ω×(ω×d)) with a_C the cylindrical acceleration of
    eq. 4.7 and d the head offset from C in K_S, and the specific force at the head
    f = R_Sᵀ(a_H − g) (eq. 3.7-3.8, full nonlinear form);
-5. EE pose: EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2, 3.2.5).
+5. EE pose: EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2, 3.2.5);
+6. the robot's axes of that pose history and the KRSS check of their limits (4.7,
+   ``mcas.plant.robot_check``).
 
 The per-sample kinematics (body rates, eq. 3.3 rotation, head acceleration and specific force)
 and the sequential pitch limiter are compiled loops (numba); the rest is vectorised numpy.
@@ -27,6 +29,7 @@ from functools import lru_cache
 import numpy as np
 
 from mcas.blocks.rate_limiter import limit_rate_and_acceleration
+from mcas.errors import McatuneError
 from mcas.kernels import compiled
 from mcas.kernels.arrays import (
     cumulative_trapezoid,
@@ -36,7 +39,9 @@ from mcas.kernels.arrays import (
     unwrap,
 )
 from mcas.motion import CylindricalMotion, G, MCAOutput, SimulatedMotion, Target
+from mcas.plant.kinematics import bryant_trig as _trig
 from mcas.plant.profile import PlantProfile, load_plant_profile
+from mcas.plant.robot_check import check_robot
 
 KINEMATICS_ASSUMPTIONS: tuple[str, ...] = (
     "plant: the cabin faces radially outward (psi_S = alpha, Y_S = e_alpha); lateral motion is motion "
@@ -53,7 +58,7 @@ KINEMATICS_ASSUMPTIONS: tuple[str, ...] = (
 """Readings of the kinematics where the thesis is silent (reported in every SimulatedMotion)."""
 
 
-class PlantInputError(ValueError):
+class PlantInputError(McatuneError):
     """MCA output the plant cannot simulate; the message names the offending field."""
 
 
@@ -66,11 +71,11 @@ def default_plant_profile() -> PlantProfile:
 def _series(name: str, value: object, n: int) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n,):
-        raise PlantInputError(f"plant: {name} must have shape ({n},) like the target time grid, "
-                              f"got {arr.shape}")
+        raise PlantInputError(f"{name} must have shape ({n},) like the target time grid, "
+                              f"got {arr.shape}", field="plant")
     bad = first_nonfinite(np.ascontiguousarray(arr))
     if bad >= 0:
-        raise PlantInputError(f"plant: {name} is not finite at sample {bad}")
+        raise PlantInputError(f"{name} is not finite at sample {bad}", field="plant")
     return arr
 
 
@@ -93,14 +98,14 @@ def _dedup(*groups: tuple[str, ...]) -> tuple[str, ...]:
 def _check_time(out: MCAOutput, target: Target) -> tuple[np.ndarray, float]:
     t = np.asarray(target.t, dtype=float)
     if t.ndim != 1 or t.size < 3:
-        raise PlantInputError(f"plant: target.t must be a 1-D grid of at least 3 samples, "
-                              f"got shape {t.shape}")
+        raise PlantInputError(f"target.t must be a 1-D grid of at least 3 samples, "
+                              f"got shape {t.shape}", field="plant")
     out_t = np.asarray(out.t, dtype=float)
     if out_t.shape != t.shape or not np.abs(out_t - t).max() <= 1e-9:  # allclose(atol=1e-9), NaN fails
-        raise PlantInputError("plant: MCAOutput.t must equal the target time grid target.t")
+        raise PlantInputError("MCAOutput.t must equal the target time grid target.t", field="plant")
     Ts = float(t[1] - t[0])
     if not Ts > 0.0 or not np.abs(np.diff(t) - Ts).max() <= 1e-12 + 1e-6 * Ts:
-        raise PlantInputError("plant: target.t must be uniform and increasing")
+        raise PlantInputError("target.t must be uniform and increasing", field="plant")
     return t, Ts
 
 
@@ -126,8 +131,8 @@ def _cartesian_centre(out: MCAOutput, n: int, Ts: float, profile: PlantProfile,
     a_Sy = _series("MCAOutput.a_Sy", out.a_Sy, n)
     R_c = profile.head_radius - d_fwd
     if not R_c > 0.0:
-        raise PlantInputError(f"plant: rotation_centre forward offset {d_fwd} m puts the centre of "
-                              f"rotation at radius {R_c} m (must be > 0)")
+        raise PlantInputError(f"rotation_centre forward offset {d_fwd} m puts the centre of "
+                              f"rotation at radius {R_c} m (must be > 0)", field="plant")
     if out.v_y is not None:
         v_y = _series("MCAOutput.v_y", out.v_y, n)
     elif out.S_y is not None:
@@ -160,8 +165,8 @@ def _cylindrical_centre(cyl: CylindricalMotion, n: int, Ts: float) -> dict[str, 
         coords.update({name: x, f"{name}_dot": x_dot, f"{name}_ddot": x_ddot})
     if np.any(coords["R"] <= 0.0):
         bad = int(np.flatnonzero(coords["R"] <= 0.0)[0])
-        raise PlantInputError(f"plant: MCAOutput.cylindrical.R must be > 0, got {coords['R'][bad]} "
-                              f"at sample {bad}")
+        raise PlantInputError(f"MCAOutput.cylindrical.R must be > 0, got {coords['R'][bad]} "
+                              f"at sample {bad}", field="plant")
     return coords
 
 
@@ -179,18 +184,6 @@ def body_rates(phi: np.ndarray, theta: np.ndarray, phi_dot: np.ndarray, theta_do
 
 def _contiguous(a: object) -> np.ndarray:
     return np.ascontiguousarray(np.atleast_1d(a), dtype=float)
-
-
-@compiled
-def _trig(phi, theta, psi):
-    """(6, n): sin φ, cos φ, sin θ, cos θ, sin ψ, cos ψ — computed once for the rates and eq. 3.3."""
-    n = phi.size
-    sc = np.empty((6, n))
-    for k in range(n):
-        sc[0, k], sc[1, k] = math.sin(phi[k]), math.cos(phi[k])
-        sc[2, k], sc[3, k] = math.sin(theta[k]), math.cos(theta[k])
-        sc[4, k], sc[5, k] = math.sin(psi[k]), math.cos(psi[k])
-    return sc
 
 
 @compiled
@@ -321,10 +314,11 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
     try:
         d_fwd, d_up = (float(v) for v in out.rotation_centre)
     except (TypeError, ValueError) as exc:
-        raise PlantInputError(f"plant: MCAOutput.rotation_centre must be (forward, up) in m, "
-                              f"got {out.rotation_centre!r}") from exc
+        raise PlantInputError(f"MCAOutput.rotation_centre must be (forward, up) in m, "
+                              f"got {out.rotation_centre!r}", field="plant") from exc
     if not (np.isfinite(d_fwd) and np.isfinite(d_up)):
-        raise PlantInputError(f"plant: MCAOutput.rotation_centre must be finite, got {out.rotation_centre!r}")
+        raise PlantInputError(f"MCAOutput.rotation_centre must be finite, got {out.rotation_centre!r}",
+                              field="plant")
     phi = _series("MCAOutput.phi", out.phi, n)
     phi_dot = (_derivative(phi, Ts) if out.phi_dot is None
                else _series("MCAOutput.phi_dot", out.phi_dot, n))
@@ -354,6 +348,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
     p_H, f, ee_pose = _head_motion(*cyl, sc, omega, omega_dot, np.array([d_fwd, 0.0, d_up]),
                                    np.array([profile.b_E, 0.0, profile.a_E]), phi, theta, psi)
     R_H, alpha_H, S_y = _head_cylindrical(p_H, float(psi[0]))
+    robot = check_robot(profile.robot, t, ee_pose, profile.require_drivable, trig=sc)
 
     return SimulatedMotion(
         target=target, t=t, a_Sy=a_Sy,
@@ -365,6 +360,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
         ee_pose=ee_pose, plant=profile, mca_name=mca_name,
         internals=internals,
         assumptions=_dedup(profile.assumptions, KINEMATICS_ASSUMPTIONS, tuple(out.assumptions),
-                           tuple(target.track.assumptions)),
+                           tuple(target.track.assumptions), profile.robot.assumptions, robot.assumptions),
+        robot=robot,
     )
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from mcas.errors import McatuneError
 from service.api.models import Best, Job, StudyDetail, StudySummary
 from service.encoding import jsonable
 
@@ -13,7 +14,8 @@ TERMINAL = ("done", "failed", "cancelled")
 
 def _summary_fields(row: dict[str, Any], best_params: dict[str, Any] | None,
                     best_rides: list[dict[str, Any]] | None = None,
-                    at_bounds: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+                    at_bounds: list[dict[str, Any]] | None = None,
+                    best_drivable: bool | None = None) -> dict[str, Any]:
     from studies.kind import study_kind
 
     out = {k: row[k] for k in SUMMARY_KEYS if k in row}
@@ -22,7 +24,7 @@ def _summary_fields(row: dict[str, Any], best_params: dict[str, Any] | None,
     out["progress"] = row["n_trials"] / row["budget"] if row["budget"] else 0.0
     out["best"] = None if row["best_number"] is None else Best(
         number=row["best_number"], cost=row["best_cost"], MF=row["best_MF"], k_S=row["best_k_S"],
-        params=best_params, rides=best_rides, at_bounds=at_bounds)
+        params=best_params, rides=best_rides, at_bounds=at_bounds, drivable=best_drivable)
     return out
 
 
@@ -32,9 +34,10 @@ def study_summary(row: dict[str, Any], best_params: dict[str, Any] | None = None
 
 
 def study_detail(row: dict[str, Any], best_params: dict[str, Any] | None,
-                 best_rides: list[dict[str, Any]] | None = None) -> StudyDetail:
-    """A study row with its job, config and best trial (parameters, a ride set's per-ride results and
-    the parameters on a search bound, ``studies.bounds``)."""
+                 best_rides: list[dict[str, Any]] | None = None,
+                 best_drivable: bool | None = None) -> StudyDetail:
+    """A study row with its job, config and best trial (parameters, whether the robot can drive it, a
+    ride set's per-ride results and the parameters on a search bound, ``studies.bounds``)."""
     job = row.get("job")
     at_bounds = None
     if best_params:
@@ -42,9 +45,10 @@ def study_detail(row: dict[str, Any], best_params: dict[str, Any] | None,
 
         try:
             at_bounds = bound_hits(row["config"], best_params)
-        except ValueError:  # a configuration this version no longer accepts: no bound report
+        except McatuneError:  # a configuration this version no longer accepts: no bound report
             at_bounds = None
-    return StudyDetail(**_summary_fields(row, best_params, best_rides, at_bounds), config=row["config"],
+    return StudyDetail(**_summary_fields(row, best_params, best_rides, at_bounds, best_drivable),
+                       config=row["config"],
                        job=None if job is None else Job(**{k: job.get(k) for k in Job.model_fields}))
 
 

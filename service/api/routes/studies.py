@@ -2,12 +2,14 @@
 fetch the best ride, cancel, resume; sweeps (one queued study per MCA × scale cell); the MF table.
 
 The API never optimises: ``POST /api/studies`` validates the body once, through
-``Study.from_mapping`` (whose ``FieldError`` names the field), and stores a queued job;
+``Study.submit`` (whose ``FieldError`` names the field), and stores a queued job;
 ``mcatune worker`` processes lease it.  :data:`router` holds the routes whose inputs do not
 depend on the settings; :func:`write_router` the two submissions, whose bodies carry the
 server's limits (``build_models``).
 """
 
+import hashlib
+import json
 import uuid
 from typing import Annotated, Any
 
@@ -35,8 +37,8 @@ from service.api.settings import ApiSettings
 from service.api.uploads import uploaded_track
 from service.api.views import study_detail, study_summary
 from service.encoding import jsonable
-from studies.config import Name, RideName, StudyConfig, StudyConfigError, Text
-from studies.store import Store, StoreError
+from studies.config import Name, RideName, Study, StudyConfigError, Text
+from studies.store import IdempotencyConflict, Store, StoreError
 
 StudyId = Annotated[Text, Path(min_length=1, max_length=64, description="study id (returned on submission)")]
 SweepId = Annotated[Name | None, Query(description="only the studies of this sweep")]
@@ -47,7 +49,8 @@ ListCacheDep = Annotated[ListCache, Depends(get_list_cache)]
 SettingsDep = Annotated[ApiSettings, Depends(get_settings)]
 IdempotencyKey = Annotated[Text | None, Header(alias="Idempotency-Key", min_length=1, max_length=200,
                                                description="a client-chosen unique key: a retried POST "
-                                                           "with it returns the first attempt's study")]
+                                                           "with it returns the first attempt's study; "
+                                                           "the key with a different body is a 409")]
 NOT_FOUND = {404: {"model": Problem}}
 WRITE_ERRORS = {400: {"model": Problem}, 401: {"model": Problem}, 413: {"model": Problem},
                 422: {"model": Problem}}
@@ -88,14 +91,29 @@ def track_fields(body, settings: ApiSettings) -> dict[str, Any]:
     return {"track": name, "track_csv": text}
 
 
-def config_from_body(body, cell: dict[str, Any], track: dict[str, Any]) -> StudyConfig:
+def config_from_body(body, cell: dict[str, Any], track: dict[str, Any]) -> Study:
     """The study of a body (``workers`` is the batch size unless ``batch_size`` is given; neither: the
     worker's parallelism, see :func:`studies.runner.run_study`): the body's own fields, the ``cell``
     (mca, scale ... of one sweep cell) and the track fields (:func:`track_fields`)."""
     sweep = {"mcas", "scales"} if "mcas" in type(body).model_fields else set()
     fields = body.model_dump(exclude={"workers", *sweep}, exclude_none=True)
-    return StudyConfig.from_mapping({**fields, **cell, "batch_size": body.batch_size or body.workers,
+    return Study.submit({**fields, **cell, "batch_size": body.batch_size or body.workers,
                                      **track})
+
+
+def refuse_repeats(field: str, keys: list, values: list) -> None:
+    """422 on ``field.<i>`` for the first value whose key came before (a sweep cell twice, like a
+    ride listed twice in ``tracks``)."""
+    for i, key in enumerate(keys):
+        if key in keys[:i]:
+            raise InputProblem(f"{field}.{i}", f"{values[i]!r} is listed twice")
+
+
+def body_hash(body) -> str:
+    """SHA-256 of a request body as canonical JSON (sorted keys, defaults filled in): the same
+    request in another key order or spacing hashes the same."""
+    canonical = json.dumps(body.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()
 
 
 def get_or_404(store: Store, study_id: str) -> dict[str, Any]:
@@ -121,14 +139,20 @@ def write_router(models: ApiModels) -> APIRouter:
                   responses=WRITE_ERRORS)
     StudyRequest, SweepRequest = models.StudyRequest, models.SweepRequest
 
-    @r.post("/studies", status_code=202, response_model=Queued)
+    @r.post("/studies", status_code=202, response_model=Queued, responses={409: {"model": Problem}})
     def create_study(body: StudyRequest, store: StoreDep, settings: SettingsDep,
                      idempotency_key: IdempotencyKey = None) -> Queued:
         """Validate and queue one tuning study; a ``mcatune worker`` runs it. Answers 202 {id, status}.
-        A retry with the same ``Idempotency-Key`` header answers the study the first attempt queued."""
+        A retry with the same ``Idempotency-Key`` header answers the study the first attempt queued;
+        the key with a different body (compared as canonical JSON) answers 409."""
         config = config_from_body(body, {}, track_fields(body, settings))
-        return Queued(id=store.create_study(config.store_fields(), config.as_dict(),
-                                            idempotency_key=idempotency_key))
+        try:
+            sid = store.create_study(config.store_fields(), config.as_dict(), idempotency_key=idempotency_key,
+                                     request_hash=body_hash(body))
+        except IdempotencyConflict as exc:
+            raise HTTPException(409, "Idempotency-Key: key reused with a different request (it queued "
+                                     f"study {exc.study_id})") from None
+        return Queued(id=sid)
 
     @r.post("/sweeps", status_code=202, response_model=SweepQueued)
     def create_sweep(body: SweepRequest, store: StoreDep, settings: SettingsDep) -> SweepQueued:
@@ -140,6 +164,8 @@ def write_router(models: ApiModels) -> APIRouter:
             raise InputProblem("mcas", f"{len(names)} MCAs x {len(body.scales)} scales = "
                                        f"{len(names) * len(body.scales)} studies exceed the limit of "
                                        f"{settings.max_sweep_cells}")
+        refuse_repeats("mcas", [m.lower() for m in names], names)  # MCA names are case-insensitive
+        refuse_repeats("scales", body.scales, body.scales)
         sweep_id, track = str(uuid.uuid4()), track_fields(body, settings)
         configs = []
         for i, m in enumerate(names):
@@ -181,7 +207,8 @@ def get_study(study_id: StudyId, store: StoreDep) -> StudyDetail:
     set, its per-ride results), job and config."""
     row = get_or_404(store, study_id)
     best = store.trial(study_id, row["best_number"]) if row["best_number"] is not None else None
-    return study_detail(row, best["params"] if best else None, best["rides"] if best else None)
+    return study_detail(row, best["params"] if best else None, best["rides"] if best else None,
+                        best.get("drivable") if best else None)
 
 
 @router.get("/studies/{study_id}/trials", response_model=TrialsPage, responses=NOT_FOUND)
