@@ -68,11 +68,11 @@ def bound_hits(config: Mapping[str, Any], params: Mapping[str, Any],
     of ``params`` (a trial's values) on a bound of the search range of the study ``config``."""
     from studies.config import Study
 
-    study = Study.from_mapping(dict(config))
-    space = study.problem().space
-    limits = _limits(study.mca)
-    hits = space.bound_hits(params, tol)
-    sources = range_sources(study.mca, study.preset, set(study.space)) if hits else {}
+    study = Study.stored(config)
+    problem = study.problem()
+    limits = _limits(problem.mca)
+    hits = problem.space.bound_hits(params, tol)
+    sources = range_sources(problem.mca, study.preset, set(study.space)) if hits else {}
     out = []
     for p, side in hits:
         rng = widened(p, side, limits.get(p.name, (-math.inf, math.inf)))
