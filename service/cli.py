@@ -38,12 +38,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if len(names) > 1 and (args.plot or args.export or args.params):
         raise InputError("--plot, --export and --params need a single --mca")
     rides, not_run = [], {}
-    announce_compile()
     for name in names:
         try:
             rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,
                                     track=args.track, plant=args.plant, profile=args.criteria,
-                                    scale_criterion=args.scale_criterion))
+                                    scale_criterion=args.scale_criterion, before_ride=announce_compile))
         except McatuneError as exc:
             if len(names) == 1:
                 raise

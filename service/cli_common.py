@@ -13,9 +13,10 @@ COMPILE_NOTICE = ("mcatune: compiling numerical kernels (once per install; about
                   "later runs load them from numba's cache; `python -m tuner.warm` compiles them ahead) ...")
 """Said on stderr before the first ride of a fresh install, which sits silent while numba compiles."""
 
-EVERY_RIDE_KERNELS = ("mcas.plant", "criteria")
-"""The modules whose kernels every scored ride calls (the plant's and the criteria's): when they are not
-cached, this is the first ride since the install (or since the cache was cleared)."""
+EVERY_RIDE_KERNELS = ("mcas.plant.robocoaster", "criteria.kernels")
+"""The modules whose kernels every scored ride calls (the plant's and the criteria's; not the robot's
+kinematics, which only a robot check runs): when they are not cached, this is the first ride since the
+install (or since the cache was cleared)."""
 
 
 RSI_CYCLES = (0.004, 0.012)

@@ -3,7 +3,7 @@ criteria profile, then :func:`studies.replay.score` (SPEC §8)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -72,13 +72,16 @@ def parameter_preset(spec: MCASpec, name: str) -> Any:
 def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = None,
                params_file: str | None = None, track: str | Track = "s-curve",
                plant: PlantProfile | str | None = None, profile: str = "default",
-               scale_criterion: str = FIXED_K_SCALE_CRITERION) -> ScoredRide:
+               scale_criterion: str = FIXED_K_SCALE_CRITERION,
+               before_ride: Callable[[], Any] | None = None) -> ScoredRide:
     """Resolve every input by name (errors name the field), simulate and evaluate once.
 
     A ride at a given outer scale k is a fixed-k ride: C4* and J_sc judge ``scale_criterion``, by
     default k_S1 = k_S/k ∈ [0.9, 1] as every fixed-k study and ``mcatune table`` do
     (``tuner.cost.FIXED_K_SCALE_CRITERION``); ``"k_S"`` judges the global k_S ∈ [k_S_min, k_S_max] of
     Tab. 5.9 instead (:func:`other_scale_rule` gives the MF under the other rule).
+    ``before_ride`` is called once every input is resolved, right before the ride is simulated (the
+    CLI's compile notice: never before an input error).
     """
     spec = get_mca(mca)
     k = check_scale(k)
@@ -103,6 +106,8 @@ def score_ride(mca: str, k: float, *, preset: str | None = None, params: Any = N
         prof = study_profile(profile, scale_criterion)
     except McatuneError as exc:
         raise exc.within("criteria") from None
+    if before_ride is not None:
+        before_ride()
     return score(spec, params, tr, k, pl, prof, preset=preset or "custom")
 
 

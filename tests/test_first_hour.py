@@ -46,6 +46,18 @@ def test_simulate_says_it_compiles_only_when_the_kernels_are_not_cached(capsys, 
     assert code == 0 and seen == [EVERY_RIDE_KERNELS]
     assert (COMPILE_NOTICE in err) is said
     assert ("compiling numerical kernels (once per install" in err) is said
+    code, _, err = run_cli(capsys, "simulate", "--mca", "nope")
+    assert code == 2 and len(err.strip().splitlines()) == 1  # an input error comes alone, notice or not
+
+
+def test_the_rides_own_kernels_are_cached_after_one_ride(capsys):
+    """The notice's test is exact: after one ride no kernel of EVERY_RIDE_KERNELS is left to compile
+    (a module whose kernels only some rides call would make it print on every run)."""
+    from mcas.kernels import uncached_kernels
+    from service.cli_common import EVERY_RIDE_KERNELS
+
+    assert run_cli(capsys, "simulate", "--mca", "clrn")[0] == 0
+    assert uncached_kernels(EVERY_RIDE_KERNELS) == 0
 
 
 # -- bound hits ----------------------------------------------------------------------------------------
