@@ -67,7 +67,8 @@ def test_export_best_ride_writes_the_rsi_csv(capsys, stored, tmp_path):
                          "--out", str(tmp_path / "t.csv"))
     assert code == 0
     lines = ride.read_text().splitlines()
-    assert lines[0] == "t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],psi_E[rad]"
+    assert lines[0] == ("t[s],x_E[m],y_E[m],z_E[m],phi_E[rad],theta_E[rad],psi_E[rad],"
+                        "A1[deg],A2[deg],A3[deg],A4[deg],A5[deg],A6[deg]")  # the pose, then the axis values
     times = [float(line.split(",")[0]) for line in lines[1:]]
     assert len(times) > 100 and times[1] == pytest.approx(0.012)  # the default RSI cycle
 
