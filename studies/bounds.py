@@ -69,10 +69,10 @@ def bound_hits(config: Mapping[str, Any], params: Mapping[str, Any],
     from studies.config import Study
 
     study = Study.stored(config)
-    space = study.problem().space
-    limits = _limits(study.mca)
-    hits = space.bound_hits(params, tol)
-    sources = range_sources(study.mca, study.preset, set(study.space)) if hits else {}
+    problem = study.problem()
+    limits = _limits(problem.mca)
+    hits = problem.space.bound_hits(params, tol)
+    sources = range_sources(problem.mca, study.preset, set(study.space)) if hits else {}
     out = []
     for p, side in hits:
         rng = widened(p, side, limits.get(p.name, (-math.inf, math.inf)))

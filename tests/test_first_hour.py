@@ -46,6 +46,18 @@ def test_simulate_says_it_compiles_only_when_the_kernels_are_not_cached(capsys, 
     assert code == 0 and seen == [EVERY_RIDE_KERNELS]
     assert (COMPILE_NOTICE in err) is said
     assert ("compiling numerical kernels (once per install" in err) is said
+    code, _, err = run_cli(capsys, "simulate", "--mca", "nope")
+    assert code == 2 and len(err.strip().splitlines()) == 1  # an input error comes alone, notice or not
+
+
+def test_the_rides_own_kernels_are_cached_after_one_ride(capsys):
+    """The notice's test is exact: after one ride no kernel of EVERY_RIDE_KERNELS is left to compile
+    (a module whose kernels only some rides call would make it print on every run)."""
+    from mcas.kernels import uncached_kernels
+    from service.cli_common import EVERY_RIDE_KERNELS
+
+    assert run_cli(capsys, "simulate", "--mca", "clrn")[0] == 0
+    assert uncached_kernels(EVERY_RIDE_KERNELS) == 0
 
 
 # -- bound hits ----------------------------------------------------------------------------------------
@@ -156,6 +168,16 @@ def test_the_main_jobs_next_steps_lead_to_its_page_and_its_row_of_the_table(caps
     code, js, _ = run_cli(capsys, "table", "--json", "--db", db)
     (free,) = json.loads(js)["k_free"]
     assert free["study_id"] == sid and free["k"] == "free" and free["MF"] is not None
+    code, js, _ = run_cli(capsys, "studies", "list", "--json", "--db", db)
+    assert json.loads(js)[0]["kind"] == {"rides": "track", "n_rides": 1, "csv_rides": False, "k": "free",
+                                         "scales": []}
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from service.api import ApiSettings, create_app
+
+    with TestClient(create_app(ApiSettings(db_url=db, token="next-steps-token-0123456789"))) as client:
+        assert client.get("/api/table").json()["k_free"] == [free]
 
 
 def test_list_api_and_hints_tell_ride_sets_csv_rides_and_multi_scale_studies_apart(capsys, tmp_path):
