@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from service import formatting
-from service.cli_common import InputError, dump_json
+from service.cli_common import InputError, dump_json, writing
 
 BODE_TABLE_OMEGA = (0.1, 0.3, 1.0, 3.0, 10.0)
 """Frequencies (rad/s) of the human-readable Bode table."""
@@ -93,7 +93,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if args.plot:
         from service.analysis_plots import plot_analysis
 
-        plot_analysis(ride, freq, perception, args.plot)
+        with writing(args.plot, "--plot"):
+            plot_analysis(ride, freq, perception, args.plot)
     if args.json:
         print(dump_json(d))
     else:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from mcas.errors import McatuneError
 from service import formatting
-from service.cli_common import InputError, Interrupted, dump_json
+from service.cli_common import InputError, Interrupted, dump_json, writing
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -51,11 +51,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from criteria import get_profile
         from service.plots import plot_ride
         r = rides[0]
-        plot_ride(r.motion, get_profile(args.criteria), args.plot,
-                  title=f"{r.spec.name} on {r.track.name}, k = {r.k}, MF = {r.report.MF}")
+        with writing(args.plot, "--plot"):
+            plot_ride(r.motion, get_profile(args.criteria), args.plot,
+                      title=f"{r.spec.name} on {r.track.name}, k = {r.k}, MF = {r.report.MF}")
     if args.export:
         from mcas.plant.rsi_export import write_rsi_csv
-        write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
+        with writing(args.export, "--export"):
+            write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
     if args.json:
         payload = [r.as_dict() for r in rides] + [{"mca": m, "scale": args.scale, "error": e}
                                                   for m, e in not_run.items()]

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 from mcas.errors import McatuneError
 from service.encoding import dump_json
 
-__all__ = ["InputError", "Interrupted", "dump_json"]
+__all__ = ["InputError", "Interrupted", "dump_json", "writing"]
 
 
 class InputError(McatuneError):
@@ -15,3 +18,14 @@ class InputError(McatuneError):
 
 class Interrupted(Exception):
     """Ctrl-C (or SIGTERM) stopped a study run; reported as one line with exit code 130."""
+
+
+@contextmanager
+def writing(path: object, flag: str) -> Iterator[None]:
+    """Writes an output file the user named (``--plot``, ``--export``, ``--out``): a path that cannot be
+    written is bad input naming the flag (``--export: cannot write /no/dir/x.csv: No such file or
+    directory``), not an internal error."""
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror or type(exc).__name__}", field=flag) from None

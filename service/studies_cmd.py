@@ -17,7 +17,7 @@ from typing import Any
 
 from mcas.errors import McatuneError
 from service import formatting, outcome
-from service.cli_common import InputError, Interrupted, dump_json
+from service.cli_common import InputError, Interrupted, dump_json, writing
 from studies.schema import PENALTY_COLUMNS
 from studies.store import display_url
 
@@ -448,7 +448,7 @@ def cmd_studies_export(args: argparse.Namespace) -> int:
     else:
         text = _trials_csv(trials)
     if args.out:
-        with open(args.out, "w") as fh:
+        with writing(args.out, "--out"), open(args.out, "w") as fh:
             fh.write(text)
     else:
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
@@ -468,7 +468,8 @@ def _write_best_ride(store, sid: str, path: str, cycle: float) -> None:
     if best is None:
         raise InputError(f"study {sid}: no successful trial to export")
     ride = replay(Study.stored(store.get_study(sid)["config"]), best.params)
-    write_rsi_csv(ride.motion, path, cycle=cycle)
+    with writing(path, "--best-ride"):
+        write_rsi_csv(ride.motion, path, cycle=cycle)
     print(f"best ride (trial #{best.number}) written to {path}", file=sys.stderr)
 
 

@@ -67,3 +67,9 @@ def test_preset_names_are_listed_as_words(capsys, tmp_path):
                   "known: default, frontier, AT1, AT2, AT3"
     err = _cli_error(capsys, ["simulate", "--mca", "ZyRo", "--preset", "AT9"], tmp_path)
     assert "known: " in err and "['" not in err and "('" not in err
+
+
+def test_an_output_file_that_cannot_be_written_names_its_flag(capsys, tmp_path):
+    out = tmp_path / "no-such-dir" / "ride.csv"
+    err = _cli_error(capsys, ["simulate", "--mca", "CLRN", "--export", str(out)], tmp_path)
+    assert err == f"mcatune: error: --export: cannot write {out}: No such file or directory"

@@ -23,7 +23,7 @@ CSV = "t[s],f_y[m/s^2]\n" + "".join(f"{i * 0.0125:.4f},{0.5 if 20 < i < 60 else 
 FIRST = {"mca": "zyro", "budget": 3, "preset": "AT2", "scale": None, "track": "s-curve", "plant": None,
          "sampler": "mvmo", "seed": 1, "batch_size": 1, "weights": {}, "space": {}, "name": "first",
          "sweep_id": None}
-"""The first stored shape (the first, dataclass study config of 2026-12-13: its ``as_dict`` of every field)."""
+"""The first stored shape (the dataclass study config of 2026-12-13: its ``as_dict`` of every field)."""
 PAST_SHAPES = {
     "first (d02fffd)": FIRST,
     "start_from_preset (9eb7705)": {**FIRST, "start_from_preset": True},
