@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from mcas.errors import McatuneError
 from service import formatting
 from service.cli_common import InputError, dump_json
 
@@ -65,12 +66,13 @@ def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_pr
         track = CALIBRATED_TRACK if box == "calibrated" else "s-curve"
     try:
         tr = get_track(track)
-    except OSError as exc:
-        raise InputError(f"{exc}", field="track") from None
+    except McatuneError as exc:
+        raise exc.within("track") from None
+    text = _plant_text(plant, box)
     try:
-        pl = load_plant_profile(plant, text=_plant_text(plant, box))
-    except OSError as exc:
-        raise InputError(f"{exc}", field="plant") from None
+        pl = load_plant_profile(plant, text=text)
+    except McatuneError as exc:
+        raise exc.within("plant") from None
     prof = criteria.get_profile(criteria_profile)
     rep = reproduce_thesis(_split(mcas), preset=preset, plant=pl, profile=prof, track=tr)
     out = rep.as_dict()

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 import pickle
+import re
 
 import pytest
 
+from mcas.errors import McatuneError
 from mcas.registry import get_mca, mca_names
 from tuner.cost import (
     CostWeights,
@@ -130,8 +132,9 @@ def test_a_csv_track_is_read_once_into_the_problem(tmp_path):
 )
 def test_bad_problem_names_the_field(kwargs, field):
     args = {"mca": "zyro", "space": ZYRO_SPACE, **kwargs}
-    with pytest.raises(TuningProblemError, match=field):
+    with pytest.raises(McatuneError, match=field) as err:  # a parameter name: the MCA's own rule
         TuningProblem(**args)
+    assert re.search(field, err.value.field)  # the field as data, not only in the text
 
 
 def test_k_in_space_and_fixed_scale_conflict():
@@ -227,7 +230,7 @@ def test_unknown_preset_lists_the_known_ones():
     ],
 )
 def test_bad_preset_names_the_field(change, field):
-    with pytest.raises(TuningPresetError, match=field):
+    with pytest.raises(McatuneError, match=field):
         parse_tuning_preset(get_mca("zyro"), "AT", {**GOOD_PRESET, **change})
 
 

@@ -190,8 +190,8 @@ class TuningProblem:
         if self.track_csv is None:
             try:
                 object.__setattr__(self, "track_csv", csv_snapshot(self.track))
-            except OSError as exc:
-                raise TuningProblemError(f"{exc}", field="track") from None
+            except McatuneError as exc:
+                raise TuningProblemError(exc.message, field="track") from None
         elif not isinstance(self.track_csv, str):
             raise TuningProblemError(f"expected CSV text, got {type(self.track_csv).__name__}",
                                      field="track_csv")
