@@ -21,15 +21,16 @@ from pathlib import Path
 
 from mcas.errors import McatuneError
 from service import formatting
-from service.cli_common import InputError, Interrupted, dump_json, writing
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle, writing
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from mcas.registry import mca_names
-    from service.simulation import score_ride
+    from service.simulation import other_scale_rule, score_ride
 
     if args.preset and args.params:
         raise InputError("--preset and --params are mutually exclusive")
+    cycle = rsi_cycle(args.rsi_cycle, "--export", args.export)
     if args.tracks:
         from service.ride_set_cmd import simulate_rides
         return simulate_rides(args)
@@ -37,10 +38,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if len(names) > 1 and (args.plot or args.export or args.params):
         raise InputError("--plot, --export and --params need a single --mca")
     rides, not_run = [], {}
+    announce_compile()
     for name in names:
         try:
             rides.append(score_ride(name, args.scale, preset=args.preset, params_file=args.params,
-                                    track=args.track, plant=args.plant, profile=args.criteria))
+                                    track=args.track, plant=args.plant, profile=args.criteria,
+                                    scale_criterion=args.scale_criterion))
         except McatuneError as exc:
             if len(names) == 1:
                 raise
@@ -57,15 +60,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.export:
         from mcas.plant.rsi_export import write_rsi_csv
         with writing(args.export, "--export"):
-            write_rsi_csv(rides[0].motion, args.export, cycle=args.rsi_cycle)
+            write_rsi_csv(rides[0].motion, args.export, cycle=cycle)
+    others = [other_scale_rule(r, args.criteria) for r in rides]
     if args.json:
-        payload = [r.as_dict() for r in rides] + [{"mca": m, "scale": args.scale, "error": e}
-                                                  for m, e in not_run.items()]
+        payload = [{**r.as_dict(), "scale_criterion": args.scale_criterion, "other_scale_criterion": o}
+                   for r, o in zip(rides, others, strict=True)]
+        payload += [{"mca": m, "scale": args.scale, "error": e} for m, e in not_run.items()]
         print(dump_json(payload if len(names) > 1 else payload[0]))
     elif len(names) == 1:
-        print(formatting.ride_report(rides[0]))
+        print(formatting.ride_report(rides[0], others[0]))
     else:
-        print(formatting.comparison_table(rides))
+        print(formatting.comparison_table(rides, others))
         for name, error in not_run.items():
             print(f"not run: {name}: {error}")
         n = len({a for r in rides for a in r.as_dict()["assumptions"]})
@@ -110,15 +115,21 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plant", default=None, metavar="FILE", help="plant profile YAML "
                                                                    "(default: packaged Robocoaster)")
     sim.add_argument("--criteria", default="default", help="criteria profile (default: Tab. 5.9)")
+    sim.add_argument("--scale-criterion", default="k_S1", choices=("k_S1", "k_S"),
+                     help="what C4* judges: k_S1 = k_S/k in [0.9, 1], as mcatune table and every fixed-k "
+                          "study (default), or k_S in [k_S_min, k_S_max] (Tab. 5.9); the output gives the "
+                          "MF under the other one too")
     sim.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     sim.add_argument("--plot", default=None, metavar="OUT.png", help="write the Fig. 5.15 panels")
     sim.add_argument("--export", default=None, metavar="OUT.csv", help="write the EE trajectory at the "
                                                                        "KUKA RSI rate")
-    sim.add_argument("--rsi-cycle", type=float, default=0.012, help="RSI cycle in s (0.012 or 0.004)")
+    sim.add_argument("--rsi-cycle", type=float, default=None, help="with --export: RSI cycle in s, 0.012 "
+                                                                   "(default) or 0.004")
     sim.set_defaults(func=cmd_simulate)
 
-    from service import analyze_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
+    from service import analyze_cmd, mcas_cmd, ride_set_cmd, serve_cmd, studies_cmd, validate_cmd
 
+    mcas_cmd.register(sub)
     studies_cmd.register(sub)
     ride_set_cmd.register(sub)
     analyze_cmd.register(sub)

@@ -126,7 +126,15 @@ def ride_set_fields(args: argparse.Namespace) -> dict[str, Any]:
         fields["tracks"] = split_tracks(args.tracks)
     if getattr(args, "ride_scales", None):
         fields["scales"] = split_scales(args.ride_scales, "--scales")
-    if args.aggregate.startswith("q"):
+    q = getattr(args, "q", None)
+    if args.aggregate == "quantile":
+        if q is None:
+            raise InputError("--q: --aggregate quantile needs the quantile p, e.g. --q 0.75 "
+                             "(or --aggregate q0.75)")
+        fields["q"] = q
+    elif q is not None:
+        raise InputError(f"--q: only applies with --aggregate quantile, not {args.aggregate!r}")
+    elif args.aggregate.startswith("q"):
         try:
             fields.update(aggregate="quantile", q=float(args.aggregate[1:]))
         except ValueError:
@@ -146,6 +154,7 @@ def ride_rows(best: dict[str, Any]) -> list[dict[str, Any]]:
 def ride_set_payload(info: dict[str, Any], wall: float | None, db: str) -> dict[str, Any]:
     """``tune --tracks --json``: the best aggregate, MF per ride, and ``params``/``tracks`` at the top
     (the file goes back into ``simulate --params FILE --tracks ...``)."""
+    from studies.bounds import bound_hits
     from studies.config import Study
 
     study, best, ride = info["study"], info["best"], info["ride"]
@@ -159,7 +168,7 @@ def ride_set_payload(info: dict[str, Any], wall: float | None, db: str) -> dict[
             "study_id": study["id"], "status": study["status"],
             "best": {"number": best["number"], "params": best["params"], "cost": best["cost"],
                      "MF": best["MF"], "G": [best["G1"], best["G2"], best["G3"], best["G4"]],
-                     "feasible": best["feasible"]},
+                     "feasible": best["feasible"], "at_bounds": bound_hits(study["config"], best["params"])},
             "rides": rides, "worst_MF": min(ok) if ok else None,
             "rides_at_MF_ge_14": sum(mf >= 14 for mf in ok), "params": dataclasses.asdict(params),
             "evaluations": study["n_trials"], "budget": study["budget"], "sampler": study["sampler"],
@@ -192,10 +201,9 @@ def report_ride_set(info: dict[str, Any], args: argparse.Namespace, wall: float 
     print(formatting.table(("track", "MF", "G1..G4", "cost", "k_S", "k_a"),
                            [(r["track"], r["MF"], "".join(map(str, r["G"])), f"{r['cost']:.4g}",
                              f"{r['k_S']:.3f}", f"{r['k_a']:.3f}") for r in d["rides"]]))
-    print("Best parameters:")
-    width = max(len(n) for n in d["best"]["params"])
-    for n, v in d["best"]["params"].items():
-        print(f"  {n:<{width}} = {v:.6g}")
+    from service.studies_cmd import print_best_params
+
+    print_best_params(d["best"]["params"], d["best"]["at_bounds"], info["study"], db)
     print()
     print("\n".join(outcome.next_steps(info["study"], db)))
 
@@ -215,6 +223,8 @@ def add_ride_set_arguments(p: argparse.ArgumentParser, ride_scales: bool = False
     p.add_argument("--aggregate", default="worst", metavar="NAME",
                    help=f"cost over the rides of --tracks: {', '.join(AGGREGATES)} (e.g. q0.75; "
                         "default worst)")
+    p.add_argument("--q", type=float, default=None, metavar="P",
+                   help="with --aggregate quantile: the quantile p, 0 < p < 1 (e.g. 0.75; same as q0.75)")
     p.add_argument("--mf-first", action="store_true",
                    help="with --tracks: rank by MF first (w_MF = 1000 below MF 14, violation term 1) and "
                         "drop the exponential penalties of eq. 5.18, which on a sharp ride swamp every other "

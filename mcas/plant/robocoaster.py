@@ -13,7 +13,9 @@ head feels:
 4. head acceleration a_H = a_C + R_S·(ω̇×d + ω×(ω×d)) with a_C the cylindrical acceleration of
    eq. 4.7 and d the head offset from C in K_S, and the specific force at the head
    f = R_Sᵀ(a_H − g) (eq. 3.7-3.8, full nonlinear form);
-5. EE pose: EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2, 3.2.5).
+5. EE pose: EE = p_H − R_S·(b_E, 0, a_E) (eq. 3.2, 3.2.5);
+6. the robot's axes of that pose history and the KRSS check of their limits (4.7,
+   ``mcas.plant.robot_check``).
 
 The per-sample kinematics (body rates, eq. 3.3 rotation, head acceleration and specific force)
 and the sequential pitch limiter are compiled loops (numba); the rest is vectorised numpy.
@@ -37,7 +39,9 @@ from mcas.kernels.arrays import (
     unwrap,
 )
 from mcas.motion import CylindricalMotion, G, MCAOutput, SimulatedMotion, Target
+from mcas.plant.kinematics import bryant_trig as _trig
 from mcas.plant.profile import PlantProfile, load_plant_profile
+from mcas.plant.robot_check import check_robot
 
 KINEMATICS_ASSUMPTIONS: tuple[str, ...] = (
     "plant: the cabin faces radially outward (psi_S = alpha, Y_S = e_alpha); lateral motion is motion "
@@ -180,18 +184,6 @@ def body_rates(phi: np.ndarray, theta: np.ndarray, phi_dot: np.ndarray, theta_do
 
 def _contiguous(a: object) -> np.ndarray:
     return np.ascontiguousarray(np.atleast_1d(a), dtype=float)
-
-
-@compiled
-def _trig(phi, theta, psi):
-    """(6, n): sin φ, cos φ, sin θ, cos θ, sin ψ, cos ψ — computed once for the rates and eq. 3.3."""
-    n = phi.size
-    sc = np.empty((6, n))
-    for k in range(n):
-        sc[0, k], sc[1, k] = math.sin(phi[k]), math.cos(phi[k])
-        sc[2, k], sc[3, k] = math.sin(theta[k]), math.cos(theta[k])
-        sc[4, k], sc[5, k] = math.sin(psi[k]), math.cos(psi[k])
-    return sc
 
 
 @compiled
@@ -356,6 +348,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
     p_H, f, ee_pose = _head_motion(*cyl, sc, omega, omega_dot, np.array([d_fwd, 0.0, d_up]),
                                    np.array([profile.b_E, 0.0, profile.a_E]), phi, theta, psi)
     R_H, alpha_H, S_y = _head_cylindrical(p_H, float(psi[0]))
+    robot = check_robot(profile.robot, t, ee_pose, profile.require_drivable, trig=sc)
 
     return SimulatedMotion(
         target=target, t=t, a_Sy=a_Sy,
@@ -367,6 +360,7 @@ def simulate_plant(out: MCAOutput, target: Target, profile: PlantProfile | None 
         ee_pose=ee_pose, plant=profile, mca_name=mca_name,
         internals=internals,
         assumptions=_dedup(profile.assumptions, KINEMATICS_ASSUMPTIONS, tuple(out.assumptions),
-                           tuple(target.track.assumptions)),
+                           tuple(target.track.assumptions), profile.robot.assumptions, robot.assumptions),
+        robot=robot,
     )
 

@@ -11,19 +11,35 @@ No ``from __future__ import annotations`` here: the request models are classes l
 """
 
 import datetime as dt
+import re
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic_core import PydanticCustomError
 
 from mcas.tracks import track_names
 from service.api.settings import ApiSettings
-from studies.config import FiniteFloat, Name, RideSetFields, Scale, StudyCell, Text
+from studies.config import MAX_RIDES, FiniteFloat, Name, RideSetFields, Scale, StudyCell, Text, TrackCSV
 from studies.trials import RideResult, StoredTrial
 
 StudyStatus = Literal["queued", "running", "done", "failed", "cancelled"]
 TrackName = Literal[track_names()]  # type: ignore[valid-type]
 """Built-in tracks only: a track over the API is never a server file path (CSV is uploaded as text)."""
+RIDE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+"""A ride name over the API: a label (the server reads no files), shown in exports as ``ride.<name>.MF``
+and in file names, so letters, digits, ``_``, ``-`` and ``.`` only, not starting with ``.`` (no path,
+no separator, no space, no control character); at most 100 characters."""
+
+
+def _ride_name(name: str) -> str:
+    if not RIDE_NAME.fullmatch(name):
+        raise PydanticCustomError("ride_name", "a ride name uses letters, digits, '_', '-' and '.' (not "
+                                  "first), at most 100 characters; got {name}", {"name": repr(name)})
+    return name
+
+
+RideName = Annotated[Text, AfterValidator(_ride_name)]
 MAX_PARAMS = 64
 """At most this many entries in a params mapping (the largest MCA has < 40)."""
 
@@ -81,6 +97,11 @@ def build_models(settings: ApiSettings) -> ApiModels:
                                                           "s-curve); not with track_csv")
         track_csv: Text | None = Field(None, description=f"{csv_text}, stored with the study; not with "
                                                          "track")
+        tracks: Annotated[list[RideName], Field(max_length=MAX_RIDES)] = Field(
+            [], description=RideSetFields.model_fields["tracks"].description + "; a ride name is "
+            "letters, digits, '_', '-' and '.' (not first)")
+        tracks_csv: Annotated[dict[RideName, TrackCSV], Field(max_length=MAX_RIDES)] = Field(
+            {}, description=RideSetFields.model_fields["tracks_csv"].description)
 
     class StudyRequest(ApiStudy, StudyCell):
         """``POST /api/studies``: one tuning study, queued for a worker."""
@@ -108,6 +129,24 @@ class SweepQueued(BaseModel):
     status: Literal["queued"] = "queued"
 
 
+class BoundHit(BaseModel):
+    """A searched parameter of the best trial on a bound of its search range (``studies.bounds``)."""
+
+    name: str
+    bound: Literal["low", "high"]
+    value: float
+    low: float
+    high: float
+    log: bool
+    source: str = Field(description="where the range comes from: a thesis table (e.g. Tab. 5.13 AT1, with "
+                                    "the range it prints), the mcatune default, or the study's space")
+    widen: list[float] | None = Field(description="[low, high] one decade (log) or one range width "
+                                                  "(linear) past the bound, within the admissible limits; "
+                                                  "null at the limit. POST it as space.<name>")
+    space: str | None = Field(description="the same as `mcatune tune --space` value, NAME=LO:HI")
+    at_limit: bool = Field(description="the bound is the parameter's admissible limit: cannot widen")
+
+
 class Best(BaseModel):
     number: int | None
     cost: float | None
@@ -116,6 +155,12 @@ class Best(BaseModel):
     params: dict[str, Any] | None = None
     rides: list[RideResult] | None = Field(None, description="a ride-set study's best trial per ride "
                                            "(GET /api/studies/{id} only; null for one track)")
+    at_bounds: list[BoundHit] | None = Field(None, description="searched parameters of the best trial on a "
+                                             "search bound, with the widened range (GET /api/studies/{id} "
+                                             "only; [] when none)")
+    drivable: bool | None = Field(None, description="the robot (KR 500-1) can drive the best trial's "
+                                  "ride(s): reach, axis ranges, speeds, accelerations (GET "
+                                  "/api/studies/{id} only; null before the robot check existed)")
 
 
 class Job(BaseModel):
@@ -126,6 +171,18 @@ class Job(BaseModel):
     attempts: int | None
 
 
+class StudyKind(BaseModel):
+    """What kind of study (``studies.kind``): its rides and its outer scale k."""
+
+    rides: Literal["track", "csv", "ride-set"] = Field(description="one built-in ride, one CSV ride or a "
+                                                                   "ride set")
+    n_rides: int
+    csv_rides: bool = Field(description="a CSV ride among its rides")
+    k: Literal["fixed", "free", "several"] = Field(description="a fixed k (the table's cell), k tuned, or "
+                                                               "every ride at several fixed k (scales)")
+    scales: list[float]
+
+
 class StudySummary(BaseModel):
     id: str
     name: str
@@ -134,6 +191,7 @@ class StudySummary(BaseModel):
     preset: str
     scale: float | None
     track: str
+    kind: StudyKind
     sampler: str
     seed: int | None
     budget: int
@@ -206,6 +264,10 @@ class SimulateResult(BaseModel):
     margins: dict[str, Any]
     violation: float | None
     profile: str = Field(description="the criteria profile")
+    scale_criterion: Literal["k_S1", "k_S"] = Field(description="what C4* judged: k_S1 = k_S/k in [0.9, 1], "
+                                                                "as every fixed-k study and the table")
+    other_scale_criterion: dict[str, Any] = Field(description="{scale_criterion, MF, level, G, C4} under the "
+                                                              "other scale criterion")
     assumptions: list[str]
     runtime_s: float
     series: dict[str, Any] | None = Field(None, description="only with series: true: time histories, "
@@ -240,6 +302,24 @@ class TableCell(BaseModel):
     status: StudyStatus
     n_trials: int
     budget: int
+    drivable: bool | None = Field(None, description="the robot can drive the best ride (false: the study "
+                                  "found no drivable candidate); null before the robot check existed")
+
+
+class KFreeStudy(BaseModel):
+    """A study without a fixed-k cell: it tunes k (``k: free``) or scores every ride at several k."""
+
+    mca: str
+    preset: str
+    study_id: str
+    k: Literal["free", "several"]
+    scales: list[float] = Field(description="the fixed k of a study at several k; [] when k is tuned")
+    MF: int
+    k_S: float | None = Field(description="the global scale k_S = k*k_S1 of the best trial")
+    cost: float | None
+    status: StudyStatus
+    n_trials: int
+    budget: int
 
 
 class MFTable(BaseModel):
@@ -251,6 +331,8 @@ class MFTable(BaseModel):
     scales: list[str] = Field(description="the fixed outer scales k, as '0.40'")
     mcas: list[str]
     cells: dict[str, dict[str, TableCell]] = Field(description="MCA -> scale -> best study")
+    k_free: list[KFreeStudy] = Field(description="the studies on the track without a fixed-k column (k tuned "
+                                                 "or several fixed k): the best per MCA and tuning preset")
     thesis: dict[str, Any] = Field(description="the thesis's manually tuned Tab. 5.11")
 
 
@@ -266,7 +348,8 @@ class ParamSchema(BaseModel):
     unit: str
     bounds: list[float | None] = Field(description="default tuning range")
     log: bool
-    limits: list[float | None] = Field(description="admissible range; null = unbounded")
+    limits: list[float | None] = Field(description="admissible range, finite (an open end is 10^3 x the "
+                                                   "widest tuning bound); infinite only for true/false")
     doc: str
 
 

@@ -2,7 +2,7 @@
 // MF level (Tab. 5.10), the thesis's manual values as a comparison layer, and live jobs.
 
 import { getJSON, listStudies } from "./api.js";
-import { el, fmt, levelOf, markNav, meta, renderAssumptions, scaleLabel, shortId, showError } from "./common.js";
+import { el, fmt, kLabel, levelOf, markNav, meta, renderAssumptions, ridesLabel, shortId, showError } from "./common.js";
 import { LiveJobs } from "./live.js";
 
 const grid = document.getElementById("grid");
@@ -46,24 +46,51 @@ function cell(table, mca, key, r, c, withThesis) {
   const live = info.status !== "done"
     ? el("span", { class: "badge" }, `${info.status} ${Math.round((100 * info.n_trials) / info.budget)}%`) : null;
   const mfName = table.ride_set ? "worst-ride MF" : "MF";
+  const undrivable = info.drivable === false;
   return el("td", {}, el("a", {
-    class: `cell ${lvl.cls}${table.ride_set ? " ride-set" : ""}`,
+    class: `cell ${lvl.cls}${table.ride_set ? " ride-set" : ""}${undrivable ? " undrivable" : ""}`,
     href: `study.html?id=${encodeURIComponent(info.study_id)}`,
     dataset: { row: r, col: c, mca, scale: key, mf: info.MF, studyId: info.study_id },
     "aria-label": `${mca}, k = ${key}: ${mfName} ${info.MF} (${lvl.name}), study ${info.status}`
+      + (undrivable ? "; the robot cannot drive the best ride" : "")
       + (ref === null ? "" : `; thesis MF ${ref}`),
     title: `study ${shortId(info.study_id)} · cost ${fmt(info.cost)} · k_S ${fmt(info.k_S, 3)} · `
       + `k_S1 ${fmt(info.k_S1, 3)} · `
       + `${info.n_trials}/${info.budget} evaluations`,
   }, el("span", { class: "mf" }, String(info.MF)),
+  undrivable ? el("span", { class: "badge undrivable", title: "the robot (KR 500-1) cannot drive this "
+    + "cell's best ride: out of reach or an axis past its range, speed or acceleration" }, "not drivable") : null,
   info.k_S1 == null ? null : el("span", { class: "ks1", title: "k_S1 = k_S/k (eq. 5.15)" }, `k_S1 ${fmt(info.k_S1, 3)}`),
   refNode,
   delta === null ? null : el("span", { class: `delta ${delta > 0 ? "up" : delta < 0 ? "down" : ""}` },
     delta > 0 ? `+${delta}` : String(delta)), live));
 }
 
+function renderFree(table) {
+  const box = document.getElementById("k-free");
+  const free = table.k_free || [];
+  if (!free.length) {
+    box.replaceChildren(el("p", { class: "empty-note" }, `None on ${table.track}.`));
+    return;
+  }
+  const head = el("tr", {}, ["MCA", "preset", "k", "MF", "k_S", "evaluations", "status", "study"]
+    .map((h) => el("th", { scope: "col" }, h)));
+  const body = free.map((c) => {
+    const lvl = levelOf(c.MF, levels);
+    return el("tr", { dataset: { studyId: c.study_id } }, el("td", {}, c.mca), el("td", {}, c.preset),
+      el("td", {}, c.k === "free" ? "free (tuned)" : c.scales.join(", ")),
+      el("td", { class: "num" }, el("span", { class: `swatch ${lvl.cls}` }, String(c.MF))),
+      el("td", { class: "num" }, fmt(c.k_S, 3)), el("td", { class: "num" }, `${c.n_trials}/${c.budget}`),
+      el("td", {}, c.status),
+      el("td", {}, el("a", { href: `study.html?id=${encodeURIComponent(c.study_id)}` }, shortId(c.study_id))));
+  });
+  box.replaceChildren(el("table", { class: "data", id: "k-free-table" }, el("thead", {}, head),
+    el("tbody", {}, body)));
+}
+
 function renderGrid(table) {
   lastTable = table;
+  renderFree(table);
   const withThesis = thesisToggle.checked;
   const thesisKeys = (table.thesis?.scales || []).map((k) => Number(k).toFixed(2));
   const keys = [...new Set([...table.scales, ...(withThesis ? thesisKeys : [])])].sort((a, b) => a - b);
@@ -132,16 +159,18 @@ function renderJob(s) {
   let row = jobRows.get(s.id);
   const known = row?.dataset;
   const mca = s.mca ?? known?.mca ?? "";
-  const scale = s.scale !== undefined ? scaleLabel(s.scale) : known?.scale ?? "";
+  const scale = s.scale !== undefined ? kLabel(s) : known?.scale ?? "";
+  const rides = s.kind ? ridesLabel(s.kind) : known?.rides ?? "";
   const content = [
     el("a", { href: `study.html?id=${encodeURIComponent(s.id)}` }, `${mca} k=${scale}`),
+    el("span", { class: "rides", title: s.track ?? "" }, rides),
     el("span", { class: `status st-${s.status}`, dataset: { status: s.status } }, s.status),
     el("progress", { max: s.budget, value: s.n_trials, "aria-label": `${mca} k=${scale} progress` }),
     el("span", { class: "num" }, `${s.n_trials}/${s.budget} (${pct}%)`),
     el("span", {}, `best MF ${bestMF ?? "–"}`),
   ];
   if (!row) {
-    row = el("li", { class: "job", dataset: { studyId: s.id, mca, scale } });
+    row = el("li", { class: "job", dataset: { studyId: s.id, mca, scale, rides } });
     jobRows.set(s.id, row);
   }
   row.replaceChildren(...content);
