@@ -81,7 +81,8 @@ def test_a_numpy_error_behind_the_cli_is_an_internal_error_not_exit_2(monkeypatc
     code = main(["simulate", "--mca", "CLRN"])
     err = capsys.readouterr().err
     assert code == EX_SOFTWARE != 2
-    assert err.startswith("mcatune: internal error, please report it (id ") and "Traceback" not in err
+    last = err.strip().splitlines()[-1]  # (a fresh install first says it compiles its kernels)
+    assert last.startswith("mcatune: internal error, please report it (id ") and "Traceback" not in err
     (log,) = tmp_path.glob("mcatune-error-*.log")
     assert log.stem.removeprefix("mcatune-error-") in err
     assert "Traceback" in log.read_text() and "broadcast" in log.read_text()

@@ -11,6 +11,7 @@ from fastapi.testclient import TestClient  # noqa: E402
 
 from service.api import ApiSettings, create_app  # noqa: E402
 from service.cli import main  # noqa: E402
+from service.cli_common import COMPILE_NOTICE  # noqa: E402
 
 TOKEN = "messages-token-0123456789abc"
 TUNE = ["tune", "--mca", "ZyRo", "--preset", "AT2", "--budget", "2", "--backend", "sequential",
@@ -19,7 +20,7 @@ TUNE = ["tune", "--mca", "ZyRo", "--preset", "AT2", "--budget", "2", "--backend"
 
 def _cli_error(capsys, argv, tmp_path) -> str:
     code = main([*argv, "--db", f"sqlite:///{tmp_path / 'm.db'}"] if argv[0] == "tune" else argv)
-    err = capsys.readouterr().err
+    err = capsys.readouterr().err.removeprefix(COMPILE_NOTICE + "\n")  # said once, on a fresh install
     assert code == 2 and err.count("\n") == 1, err  # exit 2, one line
     return err.strip()
 
