@@ -255,7 +255,7 @@ def test_sigterm_stops_a_worker_and_hands_its_study_back_at_once(db_url):
     ("params", {"nope": 1}, r"params.nope: not a parameter of ZyRo \(known: c, gamma"),
     ("params", {"k": 0.5}, "params.k: the outer scale is not an MCA parameter; use scale"),
     ("params", {"gamma": -1}, r"params.gamma: -1.0 outside its admissible range \[0.0, 100000.0\]"),
-    ("params", {"gamma": "fast"}, "params.gamma: Input should be a valid number"),
+    ("params", {"gamma": "fast"}, "params.gamma: expected a number or true/false, got .fast."),
     ("params", {"q1": 1, "q2": 1, "r1": 1, "r2": 1, "c": 1, "gamma": 1}, "params: holds every searched"),
     ("params", [1], "params: Input should be a valid dictionary"),
 ])
