@@ -21,7 +21,7 @@ from pathlib import Path
 
 from mcas.errors import McatuneError
 from service import formatting
-from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle
+from service.cli_common import InputError, Interrupted, announce_compile, dump_json, rsi_cycle, writing
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -53,11 +53,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from criteria import get_profile
         from service.plots import plot_ride
         r = rides[0]
-        plot_ride(r.motion, get_profile(args.criteria), args.plot,
-                  title=f"{r.spec.name} on {r.track.name}, k = {r.k}, MF = {r.report.MF}")
+        with writing(args.plot, "--plot"):
+            plot_ride(r.motion, get_profile(args.criteria), args.plot,
+                      title=f"{r.spec.name} on {r.track.name}, k = {r.k}, MF = {r.report.MF}")
     if args.export:
         from mcas.plant.rsi_export import write_rsi_csv
-        write_rsi_csv(rides[0].motion, args.export, cycle=cycle)
+        with writing(args.export, "--export"):
+            write_rsi_csv(rides[0].motion, args.export, cycle=cycle)
     others = [other_scale_rule(r, args.criteria) for r in rides]
     if args.json:
         payload = [{**r.as_dict(), "scale_criterion": args.scale_criterion, "other_scale_criterion": o}

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from mcas.errors import McatuneError
 from service.encoding import dump_json
 
-__all__ = ["InputError", "Interrupted", "announce_compile", "dump_json", "rsi_cycle"]
+__all__ = ["InputError", "Interrupted", "announce_compile", "dump_json", "rsi_cycle", "writing"]
 
 COMPILE_NOTICE = ("mcatune: compiling numerical kernels (once per install; about 15-30 s on 2 cores, "
                   "later runs load them from numba's cache; `python -m tuner.warm` compiles them ahead) ...")
@@ -56,3 +58,14 @@ class InputError(McatuneError):
 
 class Interrupted(Exception):
     """Ctrl-C (or SIGTERM) stopped a study run; reported as one line with exit code 130."""
+
+
+@contextmanager
+def writing(path: object, flag: str) -> Iterator[None]:
+    """Writes an output file the user named (``--plot``, ``--export``, ``--out``): a path that cannot be
+    written is bad input naming the flag (``--export: cannot write /no/dir/x.csv: No such file or
+    directory``), not an internal error."""
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror or type(exc).__name__}", field=flag) from None

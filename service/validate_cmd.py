@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from mcas.errors import McatuneError
 from service import formatting
 from service.cli_common import InputError, dump_json
 
@@ -73,14 +74,15 @@ def thesis_report(mcas: str | None = None, plant: str | None = None, criteria_pr
         track = CALIBRATED_TRACK if box == "calibrated" else "s-curve"
     try:
         tr = get_track(track)
-    except OSError as exc:
-        raise InputError(f"{exc}", field="track") from None
+    except McatuneError as exc:
+        raise exc.within("track") from None
     if workspace not in WORKSPACES:
         raise InputError(f"expected one of {', '.join(WORKSPACES)}, got {workspace!r}", field="workspace")
+    text = _plant_text(plant, box)
     try:
-        pl = load_plant_profile(plant, text=_plant_text(plant, box)).with_overrides(require_drivable=False)
-    except OSError as exc:
-        raise InputError(f"{exc}", field="plant") from None
+        pl = load_plant_profile(plant, text=text).with_overrides(require_drivable=False)
+    except McatuneError as exc:
+        raise exc.within("plant") from None
     criteria_profile = THESIS_CRITERIA if criteria_profile is None else criteria_profile
     prof = criteria.get_profile(criteria_profile)
     rep = reproduce_thesis(_split(mcas), preset=preset, plant=pl, profile=prof, track=tr)

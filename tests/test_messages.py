@@ -11,6 +11,7 @@ from fastapi.testclient import TestClient  # noqa: E402
 
 from service.api import ApiSettings, create_app  # noqa: E402
 from service.cli import main  # noqa: E402
+from service.cli_common import COMPILE_NOTICE  # noqa: E402
 
 TOKEN = "messages-token-0123456789abc"
 TUNE = ["tune", "--mca", "ZyRo", "--preset", "AT2", "--budget", "2", "--backend", "sequential",
@@ -19,7 +20,7 @@ TUNE = ["tune", "--mca", "ZyRo", "--preset", "AT2", "--budget", "2", "--backend"
 
 def _cli_error(capsys, argv, tmp_path) -> str:
     code = main([*argv, "--db", f"sqlite:///{tmp_path / 'm.db'}"] if argv[0] == "tune" else argv)
-    err = capsys.readouterr().err
+    err = capsys.readouterr().err.removeprefix(COMPILE_NOTICE + "\n")  # said once, on a fresh install
     assert code == 2 and err.count("\n") == 1, err  # exit 2, one line
     return err.strip()
 
@@ -67,3 +68,9 @@ def test_preset_names_are_listed_as_words(capsys, tmp_path):
                   "known: default, frontier, AT1, AT2, AT3"
     err = _cli_error(capsys, ["simulate", "--mca", "ZyRo", "--preset", "AT9"], tmp_path)
     assert "known: " in err and "['" not in err and "('" not in err
+
+
+def test_an_output_file_that_cannot_be_written_names_its_flag(capsys, tmp_path):
+    out = tmp_path / "no-such-dir" / "ride.csv"
+    err = _cli_error(capsys, ["simulate", "--mca", "CLRN", "--export", str(out)], tmp_path)
+    assert err == f"mcatune: error: --export: cannot write {out}: No such file or directory"
