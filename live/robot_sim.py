@@ -110,9 +110,9 @@ def run_robot_sim(host: str, port: int, *, cycle: float = 0.012, start_axes=EQ_3
     sock.connect((host, port))
     reason = "max cycles"
     j = 0
-    silent_until = time.perf_counter_ns() + int(first_answer_timeout * 1e9)
     with collector_out():
         t0 = time.perf_counter_ns()
+        silent_until = t0 + int(first_answer_timeout * 1e9)  # after the collector's own pause
         while j < max_cycles:
             deadline = t0 + (j + 1) * cycle_ns
             ipoc = ipoc0 + j * cycle_ms
