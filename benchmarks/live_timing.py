@@ -16,7 +16,8 @@ Two measurements (JSON to benchmarks/results/live_timing.json):
 
 The ride: the ten built-in tracks one after another, repeated to 10 minutes (each starts and ends at
 rest), outer scale k = 0.5, each MCA's ``default`` preset.  The box this runs on is shared; the JSON
-records nproc, CPU model and load average, and the figures depend on them (see the draft).
+records nproc, CPU model and load average, and the figures depend on them (docs/results/live.md;
+its tables: ``python -m benchmarks.pages``).
 
     python benchmarks/live_timing.py [--minutes 10] [--realtime CLRN,MPC] [--realtime-minutes 10]
 """
@@ -154,52 +155,14 @@ def realtime_run(name: str, cycle: float, minutes: float, track_csv: Path) -> di
             "ride": {k: ride_summary[k] for k in ("cycles", "counts", "compute", "answer", "priority")}}
 
 
-def table(result: dict) -> str:
-    """The draft's Markdown tables from a result JSON (``--table``)."""
-    rows = {(r["mca"], r["cycle_ms"]): r for r in result["compute"]}
-    names = list(dict.fromkeys(r["mca"] for r in result["compute"]))
-    out = ["| MCA | 4 ms: CPU p50 / p99 / p99.9 / max [ms] | late (CPU) | late (wall) "
-           "| 12 ms: CPU p50 / p99 / p99.9 / max [ms] | late (CPU) | late (wall) |",
-           "|---|---|---|---|---|---|---|"]
-    for name in names:
-        cells = [name]
-        for cycle in (4.0, 12.0):
-            r = rows.get((name, cycle))
-            if r is None:
-                cells += ["–", "–", "–"]
-                continue
-            c = r["compute_cpu"]
-            cells += [" / ".join(f"{c[k]:.3f}" for k in ("p50_ms", "p99_ms", "p999_ms", "max_ms")),
-                      str(r["late_cycles_cpu"]), f"{r['late_cycles_wall']} of {r['ride_cycles']}"]
-        out.append("| " + " | ".join(cells) + " |")
-    if result.get("realtime"):
-        out += ["", "| MCA | cycle | answered | late during the ride | latency at the simulator p50 / p99 / "
-                "p99.9 / max [ms] | ride compute p99.9 / max [ms] | priority |",
-                "|---|---|---|---|---|---|---|"]
-        for r in result["realtime"]:
-            if "error" in r:
-                out.append(f"| {r['mca']} | {r['cycle_ms']:g} ms | error: {r['error'][:80]} | | | | |")
-                continue
-            s, lat, comp = r["simulator"], r["simulator"]["latency"], r["ride"]["compute"]
-            out.append(f"| {r['mca']} | {r['cycle_ms']:g} ms | {s['answered']} of {s['cycles']} | "
-                       f"{s['late_before_end']} | " + " / ".join(f"{lat[k]:.3f}" for k in
-                                                              ("p50_ms", "p99_ms", "p999_ms", "max_ms"))
-                       + f" | {comp['p999_ms']:.3f} / {comp['max_ms']:.3f} | {s['priority']} |")
-    return "\n".join(out)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--table", default=None, metavar="RESULT.json", help="print the draft's tables and exit")
     ap.add_argument("--minutes", type=float, default=10.0)
     ap.add_argument("--mca", default="all", help="comma-separated causal MCAs (default all)")
     ap.add_argument("--realtime", default="CLRN,MPC", help="MCAs for the real-time loopback rides ('' none)")
     ap.add_argument("--realtime-minutes", type=float, default=10.0)
     ap.add_argument("--out", default=str(ROOT / "benchmarks/results/live_timing.json"))
     args = ap.parse_args()
-    if args.table:
-        print(table(json.loads(Path(args.table).read_text())))
-        return
     names = [n for n, s in MCAS.items() if s.causal] if args.mca == "all" else args.mca.split(",")
     track = programme(args.minutes)
     result = {"benchmark": "live_timing", "command": " ".join(["python", *sys.argv]),

@@ -23,7 +23,8 @@ README_FIGURES = (
     "first_hour.first_eval", "first_hour.pip_warm", "first_hour.pip_pypi", "tests.count", "tests.minutes",
     "optimiser.readme_table", "optimiser.wins", "optimiser.cec_within_2x_cmaes",
     "optimiser.cec_ahead_of_pypi",
-    "optimiser.overhead_percent", "tuning.table_5_11_ge_thesis", "tuning.table_5_11_mf14")
+    "optimiser.overhead_percent", "tuning.table_5_11_ge_thesis", "tuning.table_5_11_mf14",
+    "live.causal_at_4ms", "live.p999_4ms", "live.worst_4ms", "live.late_realtime")
 
 
 @pytest.mark.parametrize("path", core.pages(), ids=lambda p: str(p.relative_to(ROOT)))

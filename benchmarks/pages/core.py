@@ -150,13 +150,33 @@ def sampler_cells(
     return cells
 
 
+def machine_text(m: str | Mapping[str, Any]) -> str:
+    """A results file's ``machine``: as written, or from its fields (cores, CPU, Python, load average)."""
+    if isinstance(m, str):
+        return m
+    parts = [f"{m['nproc']} cores" if "nproc" in m else None, m.get("cpu"),
+             f"Python {m['python']}" if "python" in m else None]
+    loads = [(key, v[0] if isinstance(v, list) else v) for key, v in m.items() if key.startswith("load")]
+    if loads:
+        parts.append("load average " + ", ".join(
+            f"{v:.1f}" + (" at the end" if key.endswith("end") else "") for key, v in loads))
+    if any("shared" in str(v) for key, v in m.items() if key in ("shared", "note")):
+        parts.append("a box shared with other jobs")
+    return ", ".join(p for p in parts if p)
+
+
 def provenance(*docs: Mapping[str, Any]) -> str:
     """'command / machine / date / source' lines from the ``provenance`` blocks of results files."""
     lines = []
     for d in docs:
         p = d.get("provenance", d)  # older files carry command/machine at the top level
+        if "date" not in p and isinstance(p.get("machine"), Mapping) and "date" in p["machine"]:
+            p = {**p, "date": p["machine"]["date"]}
         for key in ("command", "machine", "date", "source"):
             if key in p:
-                value = p[key] if isinstance(p[key], str) else "; ".join(p[key])
+                if key == "machine":
+                    value = machine_text(p[key])
+                else:
+                    value = p[key] if isinstance(p[key], str) else "; ".join(p[key])
                 lines.append(f"- {key}: {value}")
     return "\n".join(lines)
