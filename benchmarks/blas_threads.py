@@ -48,7 +48,7 @@ def machine() -> dict:
     model = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                   if line.startswith("model name")), platform.processor())
     return {"nproc": os.cpu_count(), "cpu": model, "loadavg_1min_before": os.getloadavg()[0],
-            "python": platform.python_version(), "note": "a box shared with other sessions' jobs"}
+            "python": platform.python_version(), "note": "a box shared with other jobs"}
 
 
 def run(config: str, mcas: str, rides: int) -> dict:

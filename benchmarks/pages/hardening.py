@@ -138,3 +138,25 @@ def streams_p99(d: dict) -> str:
 @rendering("hardening.store_sqlite", "store_throughput.json", block=False)
 def store_sqlite(d: dict) -> str:
     return f"{d['engines']['SQLite (WAL)']['mcatune_trials_per_s']:,}"
+
+
+@rendering("hardening.blas_threads", "blas_threads.json")
+def blas_threads(d: dict) -> str:
+    rows = [
+        (mca, fixed(r["default_threads_ms"], 1), fixed(r["one_thread_ms"], 1), f"{r['ratio']:.2f}×")
+        for mca, r in d["median_ride"].items()
+    ]
+    return (
+        f"Median of {d['rounds']} rounds × {d['rides_per_round']} rides, {d['busy_processes']} busy-loop "
+        f"processes running beside. Threads of the rides' BLAS pools (threadpoolctl): "
+        f"{', '.join(map(str, d['blas_threads']['default']))} with the libraries' defaults, "
+        f"{', '.join(map(str, d['blas_threads']['mcatune']))} with mcatune's.\n\n"
+        + table(("MCA", "default threads ms", "one thread ms", "speed-up"), rows)
+        + "\n\n"
+        + provenance(d)
+    )
+
+
+@rendering("hardening.blas_speedup", "blas_threads.json", block=False)
+def blas_speedup(d: dict) -> str:
+    return span((r["ratio"] for r in d["median_ride"].values()), 1, "×")
