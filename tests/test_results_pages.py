@@ -24,7 +24,9 @@ README_FIGURES = (
     "optimiser.readme_table", "optimiser.wins", "optimiser.cec_within_2x_cmaes",
     "optimiser.cec_ahead_of_pypi",
     "optimiser.overhead_percent", "tuning.table_5_11_ge_thesis", "tuning.table_5_11_mf14",
-    "live.causal_at_4ms", "live.p999_4ms", "live.worst_4ms", "live.late_realtime")
+    "live.causal_at_4ms", "live.p999_4ms", "live.worst_4ms", "live.late_realtime",
+    "fidelity.default_agreement", "fidelity.cv_two_fold", "fidelity.cv_random", "fidelity.in_sample_mf_equal",
+    "fidelity.thesis_drivable", "fidelity.table_5_11_drivable")
 
 
 @pytest.mark.parametrize("path", core.pages(), ids=lambda p: str(p.relative_to(ROOT)))

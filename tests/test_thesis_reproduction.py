@@ -204,18 +204,21 @@ def test_cross_validation_never_reads_the_held_out_bits(reproduction):
 
 
 def test_fidelity_page_tables_are_the_stored_json():
-    import importlib.util
+    """docs/FIDELITY.md's tables are what benchmarks.pages renders; no in-sample "target met"."""
+    import sys
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fidelity_page.py"
-    spec = importlib.util.spec_from_file_location("fidelity_page", path)
-    page = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(page)
-    text = page.PAGE.read_text()
-    assert page.render(text, page.blocks()) == text, "run python benchmarks/fidelity_page.py"
-    names = {m.group("name") for m in page.BLOCK.finditer(text)}
-    assert {"headline", "c3", "per_mca", "adrn", "box"} <= names
-    assert "target met" not in re.sub(r'not\s+"target met"', "", text)
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root))
+    from benchmarks import pages
+
+    text = (root / "docs" / "FIDELITY.md").read_text()
+    assert pages.refresh(text) == text, "run python -m benchmarks.pages"
+    names = set(pages.names_in(text))
+    assert {f"fidelity.{n}" for n in ("headline", "c3", "per_mca", "adrn", "box", "robot")} <= names
+    for page in (text, (root / "README.md").read_text()):
+        assert "target met" not in re.sub(r'not\s+"target met"', "", page)
+        assert not re.search(r"43\s*(≥|>=)\s*42", page)
 
 
 def test_workspace_robot_reports_drivability_and_joint_rules_beside_the_box(capsys):
