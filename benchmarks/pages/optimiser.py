@@ -188,3 +188,54 @@ def first_hits_variants(start: dict, seq: dict) -> str:
     return (
         table(("setting: sampler", "first hit k_S ≥ 0.9", "≥ 0.98"), rows) + "\n\n" + provenance(start, seq)
     )
+
+
+OPTUNA_SAMPLERS = ("mvmo", "cmaes", "tpe")
+
+
+@rendering("optimiser.optuna_sampler", "optuna_sampler.json")
+def optuna_sampler(d: dict) -> str:
+    """Median best value per problem of MVMOSampler, CmaEsSampler and TPESampler inside study.optimize."""
+    cases = [(f"{name} ({p['budget']})", p) for name, p in d["problems"].items()]
+    c = d["cec2014"]
+    cases += [(f"CEC 2014 {f}, D={c['dim']} ({c['budget']})", r) for f, r in c["funcs"].items()]
+    rows = [
+        (label, *sampler_cells({s: r[s] for s in OPTUNA_SAMPLERS if s in r}, OPTUNA_SAMPLERS,
+                               median=lambda x: x["median"], text=lambda x: f"{x['median']:.4g}"))
+        for label, r in cases
+    ]
+    seeds = {r[s]["seeds"] for _, r in cases for s in OPTUNA_SAMPLERS if s in r}
+    return (
+        f"Median over {', '.join(map(str, sorted(seeds)))} seeds; tuning problems: best cost (eq. 5.18, "
+        "+ 1e6 when infeasible); CEC 2014: final error f_best − f*. Optuna "
+        f"{d['optuna']}.\n\n"
+        + table(("problem (trials)", *OPTUNA_SAMPLERS), rows)
+        + "\n\n"
+        + provenance(d)
+    )
+
+
+@rendering("optimiser.optuna_overhead", "optuna_sampler.json")
+def optuna_overhead(d: dict) -> str:
+    o = d["overhead"]
+    minus = o["sampler_s_per_trial_minus_random"]
+    rows = [
+        (s, f"{1e3 * t:.2f}", "–" if s not in minus else f"{1e3 * minus[s]:.2f}")
+        for s, t in sorted(o["s_per_trial"].items(), key=lambda kv: kv[1])
+    ]
+    return (
+        f"`study.optimize` on a sum of squares, D = {o['dim']}, {o['storage']} storage, "
+        f"{o['trials']} trials, "
+        f"median of {o['repeats']} interleaved repeats.\n\n"
+        + table(("sampler", "ms per trial", "sampler ms per trial (minus RandomSampler)"), rows)
+    )
+
+
+@rendering("optimiser.optuna_overhead_ratio", "optuna_sampler.json", block=False)
+def optuna_overhead_ratio(d: dict) -> str:
+    return f"{d['overhead']['ratio_mvmo_to_cmaes_sampler_overhead']:.2f}×"
+
+
+@rendering("optimiser.optuna_trial_ratio", "optuna_sampler.json", block=False)
+def optuna_trial_ratio(d: dict) -> str:
+    return f"{d['overhead']['ratio_mvmo_to_cmaes_per_trial']:.2f}×"
