@@ -252,3 +252,20 @@ def thesis_drivable(rb: dict[str, Any]) -> str:
 def table_5_11_drivable(rb: dict[str, Any]) -> str:
     t = rb["table_5_11"]
     return f"all {t['cells']}" if t["drivable"] == t["cells"] else f"{t['drivable']} of {t['cells']}"
+
+
+def _reading_cell(r: dict[str, Any]) -> str:
+    """'bits / MF equal / MF at k = 0.4', or the first words of the error that stopped the ride."""
+    if "error" in r:
+        return "not solved: " + r["error"].split(":")[0] + ", " + r["error"].split(": ")[1].split(" (")[0]
+    return f"{r['bits']} / {r['MF_equal']} / {r['ours_MF'][0]}"
+
+
+def preset_readings(d: dict[str, Any]) -> str:
+    rows = [(f"`{r['reading']}`", _reading_cell(r["default"]), _reading_cell(r["calibrated"]), r["basis"])
+            for r in d["readings"]]
+    return table(("reading", "default", "calibrated", "basis"), rows)
+
+
+rendering("fidelity.preset_readings_ops", "preset_readings_ops.json")(preset_readings)
+rendering("fidelity.preset_readings_mpc", "preset_readings_mpc.json")(preset_readings)
