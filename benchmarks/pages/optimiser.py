@@ -218,22 +218,22 @@ def optuna_sampler(d: dict) -> str:
 @rendering("optimiser.optuna_overhead", "optuna_sampler.json")
 def optuna_overhead(d: dict) -> str:
     o = d["overhead"]
-    minus = o["sampler_s_per_trial_minus_random"]
+    inside = o["sampler_s_per_trial"]
     rows = [
-        (s, f"{1e3 * t:.2f}", "–" if s not in minus else f"{1e3 * minus[s]:.2f}")
+        (s, f"{1e3 * t:.2f}", "–" if s not in inside else f"{1e3 * inside[s]:.3f}")
         for s, t in sorted(o["s_per_trial"].items(), key=lambda kv: kv[1])
     ]
     return (
         f"`study.optimize` on a sum of squares, D = {o['dim']}, {o['storage']} storage, "
-        f"{o['trials']} trials, "
-        f"median of {o['repeats']} interleaved repeats.\n\n"
-        + table(("sampler", "ms per trial", "sampler ms per trial (minus RandomSampler)"), rows)
+        f"{o['trials']} trials, median of {o['repeats']} interleaved repeats; the sampler's time is "
+        "measured inside its five `BaseSampler` methods (each wrapped with a timer on the instance).\n\n"
+        + table(("sampler", "ms per trial (study.optimize)", "ms per trial inside the sampler"), rows)
     )
 
 
 @rendering("optimiser.optuna_overhead_ratio", "optuna_sampler.json", block=False)
 def optuna_overhead_ratio(d: dict) -> str:
-    return f"{d['overhead']['ratio_mvmo_to_cmaes_sampler_overhead']:.2f}×"
+    return f"{d['overhead']['ratio_mvmo_to_cmaes_sampler']:.2f}×"
 
 
 @rendering("optimiser.optuna_trial_ratio", "optuna_sampler.json", block=False)
