@@ -63,18 +63,20 @@ def radians(q_deg: Any) -> np.ndarray:
 class Kinematics(Protocol):
     """What the plant needs from a kinematic plant: the axes of an EE pose history and their limits.
 
-    Limits are arrays over the axes in SI (rad, rad/s, rad/s² for revolute axes); ``axis_unit`` is
-    the unit the reports use ("deg" for revolute axes) and ``to_report_unit`` converts to it.
+    Limits are sequences over the axes in SI (rad, rad/s, rad/s² for revolute axes; ``limit_arrays``
+    as float arrays); ``axis_unit`` is the unit the reports use ("deg" for revolute axes) and
+    ``to_report_unit`` converts to it.  A hexapod would be another implementation (actuator
+    lengths in m), selected by the profile's ``robot.kind`` (:data:`KINEMATICS_KINDS`).
     """
 
     kind: str
     name: str
     axis_names: tuple[str, ...]
     axis_unit: str
-    q_min: np.ndarray
-    q_max: np.ndarray
-    qd_max: np.ndarray
-    qdd_max: np.ndarray
+    q_min: tuple[float, ...]
+    q_max: tuple[float, ...]
+    qd_max: tuple[float, ...]
+    qdd_max: tuple[float, ...]
     assumptions: tuple[str, ...]
 
     def solve(self, poses: np.ndarray, trig: np.ndarray | None = None
@@ -252,15 +254,22 @@ def _step(x, y, ref, c_ref, s_ref):
     """The angle of the vector (x, y) nearest ``ref`` (cos/sin of ``ref`` given).
 
     ref + atan2(ref × v, ref · v): for the small step of one sample the atan is its series
-    (|t| < 0.05, 7 terms, error < 1e-20), so a ride needs no atan2 per angle and sample.
+    (|t| < 1e-3: 3 terms, |t| < 0.05: 7 terms; error < 1e-20), so a ride needs no atan2 per angle
+    and sample.
     """
     dot = x * c_ref + y * s_ref
     cross = y * c_ref - x * s_ref
-    if dot > 0.0 and abs(cross) < 0.05 * dot:
-        t = cross / dot
-        u = t * t
-        return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0 + u * (-1.0 / 7.0 + u * (
-            1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0)))))))
+    if dot > 0.0:
+        a = abs(cross)
+        if a < 1e-3 * dot:
+            t = cross / dot
+            u = t * t
+            return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0)))
+        if a < 0.05 * dot:
+            t = cross / dot
+            u = t * t
+            return ref + t * (1.0 + u * (-1.0 / 3.0 + u * (1.0 / 5.0 + u * (-1.0 / 7.0 + u * (
+                1.0 / 9.0 + u * (-1.0 / 11.0 + u * (1.0 / 13.0)))))))
     return ref + math.atan2(cross, dot)
 
 
