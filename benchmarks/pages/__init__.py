@@ -8,7 +8,7 @@ them all.  Adding a section: put its JSON in benchmarks/results/, register a ren
 into Markdown, and put the markers ``<!-- name -->`` ``<!-- /name -->`` where the page shows it.
 """
 
-from . import fidelity, hardening, live, optimiser, rides, speed, tuning  # noqa: F401  (they register their renderings)
+from . import fidelity, hardening, live, optimiser, rides, robot, speed, tuning  # noqa: F401  (they register their renderings)
 from .core import REGISTRY, PageError, names_in, pages, refresh, render
 
 __all__ = ["REGISTRY", "PageError", "names_in", "pages", "refresh", "render"]
