@@ -19,8 +19,8 @@ from mcas.algorithms.base import StepOutput
 from mcas.blocks.rate_limiter import RateLimiter
 from mcas.errors import FieldError
 from mcas.motion import G
+from mcas.plant.pose_sample import ee_pose_sample
 from mcas.plant.profile import PlantProfile
-from mcas.plant.robocoaster import ee_pose_sample
 
 
 class CircularConverter:

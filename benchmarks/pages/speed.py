@@ -196,3 +196,23 @@ def tests_count(d: dict) -> str:
 @rendering("tests.minutes", "test_suite.json", block=False)
 def tests_minutes(d: dict) -> str:
     return f"{d['wall_min']} minutes"
+
+
+@rendering("speed.first_run", "first_run.json")
+def first_run(d: dict) -> str:
+    rows = [(name, fixed(r["wall_s"], 1), fixed(r["tuning_wall_s"], 1),
+             "yes" if r["notice_printed"] else "no", fixed(r["first_progress_after_s"], 1),
+             f"{r['best_MF']} / {r['best_k_S']:.3f}")
+            for name, r in (("empty numba cache (first run)", d["first_run"]), ("warm", d["warm_run"]))]
+    head = ("run", "wall s", "tuning s", "compile notice", "first progress after s", "best MF / k_S")
+    return table(head, rows) + "\n\n" + provenance(d)
+
+
+@rendering("first_run.cold", "first_run.json", block=False)
+def first_run_cold(d: dict) -> str:
+    return f"{d['first_run']['wall_s']:.0f} s"
+
+
+@rendering("first_run.warm", "first_run.json", block=False)
+def first_run_warm(d: dict) -> str:
+    return f"{d['warm_run']['wall_s']:.0f} s"
