@@ -28,6 +28,8 @@ def limit_blas_threads(threads: int = BLAS_THREADS) -> None:
     for name in THREAD_VARIABLES:
         os.environ.setdefault(name, str(threads))
     if "numpy" in sys.modules and not chosen:  # loaded before us: its BLAS read no variable
-        from threadpoolctl import threadpool_limits
-
+        try:
+            from threadpoolctl import threadpool_limits
+        except ImportError:  # an environment without mcatune's dependencies (only the Optuna sampler)
+            return
         threadpool_limits(limits=threads, user_api="blas")
