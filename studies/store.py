@@ -297,6 +297,7 @@ class Store:
                     conn.execute(update(VERSION_TABLE).values(version_num=VERSION_TABLE.c.version_num))
                     tx.rollback()
         except exc.DBAPIError as err:
+            self.engine.dispose()  # a connection opened while the file was read-only stays so: open afresh
             reason = (str(err.orig or err).strip().splitlines() or [type(err).__name__])[0]
             raise StoreUnavailable(f"reads work but writes fail: {reason}") from err
 

@@ -49,7 +49,9 @@ def create_app(settings: ApiSettings, store: Store | None = None, limits: Limits
                             "generate one)", field="token")
     assets = _swagger_assets()
     app = FastAPI(title="mcatune", version="1", description=DESCRIPTION, openapi_url="/openapi.json",
-                  docs_url=None if assets else "/docs", redoc_url=None)
+                  docs_url=None if assets else "/docs", redoc_url=None,
+                  responses={431: {"description": "request line and headers over max_header_bytes "
+                                                  "(GET /api/health lists the limit)"}})
     app.state.settings = settings
     limits = limits or Limits()
     app.state.store = store = store or Store(settings.db_url, busy_timeout_s=limits.db_busy_timeout_s)
