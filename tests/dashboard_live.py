@@ -12,6 +12,8 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -54,7 +56,8 @@ def _env() -> dict[str, str]:
 
 
 class Proc:
-    """``python -m service.cli ARGS`` with its output in a log file (no pipe can block it)."""
+    """``python -m service.cli ARGS`` with its output in a log file (no pipe can block it); as a context
+    manager, stopped on exit."""
 
     def __init__(self, args: list[str], log: Path):
         self.log_path = log
@@ -66,9 +69,16 @@ class Proc:
         stop_process(self.popen)
         self.log.close()
 
+    def __enter__(self) -> Proc:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
 
 class Server(Proc):
-    """``mcatune serve`` on a free loopback port, with an httpx client that carries the token."""
+    """``mcatune serve`` on a free loopback port, with an httpx client that carries the token; as a
+    context manager, ready on entry (stopped at once if it never is) and stopped on exit."""
 
     def __init__(self, db_url: str, log: Path):
         import httpx
@@ -97,6 +107,13 @@ class Server(Proc):
         self.http.close()
         super().stop()
 
+    def __enter__(self) -> Server:
+        try:
+            return self.wait_ready()
+        except BaseException:
+            self.stop()
+            raise
+
 
 def worker(db_url: str, log: Path) -> Proc:
     return Proc(["worker", "--backend", "sequential", "--db", db_url, "--poll", "0.2"], log)
@@ -113,8 +130,18 @@ def wait_done(http, ids, timeout_s: float = 180.0) -> list[str]:
     raise AssertionError(f"studies not finished after {timeout_s} s: {statuses}")
 
 
-def launch_chromium(playwright):
-    return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+@contextmanager
+def chromium() -> Iterator:
+    """Debian's Chromium under Playwright (call :func:`browser_or_skip` first); closed, and Playwright
+    stopped, on exit."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            yield browser
+        finally:
+            browser.close()
 
 
 def new_page(browser, width: int = 1280, height: int = 800):

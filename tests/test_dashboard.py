@@ -18,7 +18,7 @@ from dashboard_live import (
     TOKEN,
     Server,
     browser_or_skip,
-    launch_chromium,
+    chromium,
     new_page,
     output_dir,
     wait_done,
@@ -312,32 +312,18 @@ def test_endpoints_name_what_is_missing(client_and_study):
 def live(tmp_path_factory):
     """Server + worker on a fresh database, after a 2 MCA × 2 scale sweep with budget 20."""
     browser_or_skip()
-    from playwright.sync_api import sync_playwright
-
     out = output_dir(tmp_path_factory)
     url = f"sqlite:///{tmp_path_factory.mktemp('live') / 'live.db'}"
     from studies.store import Store
 
     Store(url).close()  # create the schema once, before two processes race to migrate it
-    server = Server(url, out / "server.log")
-    work = worker(url, out / "worker.log")
-    pw = browser = None
-    try:
-        server.wait_ready()
+    with worker(url, out / "worker.log"), Server(url, out / "server.log") as server:
         r = server.http.post("/api/sweeps", json={"mcas": ["CLRN", "CLG"], "scales": [0.4, 0.5], "budget": 20,
                                                   "seed": 1})
         assert r.status_code == 202, r.text
-        pw = sync_playwright().start()
-        browser = launch_chromium(pw)
-        assert wait_done(server.http, r.json()["ids"]) == ["done"] * 4
-        yield {"server": server, "browser": browser, "out": out}
-    finally:
-        if browser:
-            browser.close()
-        if pw:
-            pw.stop()
-        work.stop()
-        server.stop()
+        with chromium() as browser:
+            assert wait_done(server.http, r.json()["ids"]) == ["done"] * 4
+            yield {"server": server, "browser": browser, "out": out}
 
 
 def _page(live, width=1280, height=800):

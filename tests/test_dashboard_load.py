@@ -14,7 +14,7 @@ import os
 import time
 
 import numpy as np
-from dashboard_live import Server, browser_or_skip, launch_chromium, new_page, output_dir
+from dashboard_live import Server, browser_or_skip, chromium, new_page, output_dir
 
 from studies.config import Study
 
@@ -47,20 +47,15 @@ def seed_full_grid(url: str, n_trials: int = 2000) -> int:
 
 def test_overview_load_time_full_grid(tmp_path_factory):
     browser_or_skip()
-    from playwright.sync_api import sync_playwright
-
     out = output_dir(tmp_path_factory)
     url = f"sqlite:///{tmp_path_factory.mktemp('grid') / 'grid.db'}"
     t0 = time.perf_counter()
     assert seed_full_grid(url) == 84
     seed_s = time.perf_counter() - t0
-    server = Server(url, out / "server-grid.log")
     loads = []
-    try:
-        server.wait_ready()
+    with Server(url, out / "server-grid.log") as server:
         table = server.http.get("/api/table").json()
-        with sync_playwright() as pw:
-            browser = launch_chromium(pw)
+        with chromium() as browser:
             page, errors = new_page(browser)
             for _ in range(4):  # the first load is cold (server imports, browser cache empty)
                 t0 = time.perf_counter()
@@ -71,9 +66,6 @@ def test_overview_load_time_full_grid(tmp_path_factory):
                 loads.append({"wall_s": round(wall, 4), "rendered_ms": round(mark, 1)})
             shown = page.eval_on_selector_all("a.cell[data-mca]", "els => els.map(e => Number(e.dataset.mf))")
             page.screenshot(path=str(out / "overview-full-grid.png"), full_page=True)
-            browser.close()
-    finally:
-        server.stop()
     assert errors == []
     expected = sorted(c["MF"] for row in table["cells"].values() for c in row.values())
     assert len(shown) == 84 and sorted(shown) == expected

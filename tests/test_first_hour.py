@@ -383,30 +383,17 @@ def test_analyze_names_the_hp_phase_it_judges_and_the_png_puts_gain_across(capsy
 @pytest.fixture(scope="module")
 def served(tmp_path_factory):
     """``mcatune serve`` on a database holding a ZyRo AT1 study (k free) and a CLRN study at k = 0.4."""
-    from dashboard_live import Server, browser_or_skip, launch_chromium, output_dir
+    from dashboard_live import Server, browser_or_skip, chromium, output_dir
 
     browser_or_skip()
-    from playwright.sync_api import sync_playwright
-
     out = output_dir(tmp_path_factory)
     db = f"sqlite:///{tmp_path_factory.mktemp('fh') / 'fh.db'}"
     common = ["--seed", "0", "--backend", "sequential", "--no-progress", "--db", db]
     assert main(["tune", "--mca", "zyro", "--preset", "AT1", "--budget", "30", *common]) == 0
     assert main(["tune", "--mca", "clrn", "--scale", "0.4", "--budget", "6", *common]) == 0
-    server = Server(db, out / "fh-server.log")
-    pw = browser = None
-    try:
-        server.wait_ready()
-        pw = sync_playwright().start()
-        browser = launch_chromium(pw)
+    with Server(db, out / "fh-server.log") as server, chromium() as browser:
         studies = {s["mca"]: s for s in server.http.get("/api/studies").json()["studies"]}
         yield {"server": server, "browser": browser, "out": out, "studies": studies}
-    finally:
-        if browser:
-            browser.close()
-        if pw:
-            pw.stop()
-        server.stop()
 
 
 def _visit(served, path, width=1280, height=800, ready="body"):

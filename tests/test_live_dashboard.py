@@ -7,7 +7,7 @@ from __future__ import annotations
 import threading
 
 import pytest
-from dashboard_live import Server, browser_or_skip, launch_chromium, new_page, output_dir
+from dashboard_live import Server, browser_or_skip, chromium, new_page, output_dir
 
 from live.cycle import TrackInput, make_plan
 from live.ride import RideServer, run_recorded
@@ -22,24 +22,11 @@ from studies.store import Store
 @pytest.fixture(scope="module")
 def served(tmp_path_factory):
     browser_or_skip()
-    from playwright.sync_api import sync_playwright
-
     out = output_dir(tmp_path_factory)
     url = f"sqlite:///{tmp_path_factory.mktemp('rides') / 'rides.db'}"
     Store(url).close()
-    server = Server(url, out / "server.log")
-    pw = browser = None
-    try:
-        server.wait_ready()
-        pw = sync_playwright().start()
-        browser = launch_chromium(pw)
+    with Server(url, out / "server.log") as server, chromium() as browser:
         yield {"server": server, "browser": browser, "out": out, "url": url}
-    finally:
-        if browser:
-            browser.close()
-        if pw:
-            pw.stop()
-        server.stop()
 
 
 def test_ride_page_follows_a_running_ride_then_shows_axes_and_timing(served):
