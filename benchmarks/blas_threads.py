@@ -16,12 +16,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
+
+from provenance import command_line, machine_info, utc_now, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS")
@@ -44,13 +44,6 @@ print(json.dumps({"ride_s": out, "blas_threads": threads}))
 """
 
 
-def machine() -> dict:
-    model = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                  if line.startswith("model name")), platform.processor())
-    return {"nproc": os.cpu_count(), "cpu": model, "loadavg_1min_before": os.getloadavg()[0],
-            "python": platform.python_version(), "note": "a box shared with other jobs"}
-
-
 def run(config: str, mcas: str, rides: int) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
     env["PYTHONPATH"] = str(ROOT)
@@ -69,11 +62,11 @@ def main() -> None:
     ap.add_argument("--load", type=int, default=os.cpu_count())
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
-    info = machine()
+    info = machine_info("a box shared with other jobs", loadavg_1min_before=os.getloadavg()[0])
     busy = [subprocess.Popen([sys.executable, "-c", "import time\nt = time.monotonic() + 3600\n"
                               "while time.monotonic() < t: pass"]) for _ in range(args.load)]
     rounds: dict[str, list[dict]] = {"default": [], "mcatune": []}
-    t0 = time.time()
+    started = utc_now()
     try:
         for _ in range(args.rounds):
             for config in rounds:
@@ -87,14 +80,10 @@ def main() -> None:
         ms = {c: statistics.median(r["ride_s"][mca] for r in rs) * 1e3 for c, rs in rounds.items()}
         table[mca] = {"default_threads_ms": round(ms["default"], 2), "one_thread_ms": round(ms["mcatune"], 2),
                       "ratio": round(ms["default"] / ms["mcatune"], 2)}
-    result = {"benchmark": "blas_threads", "command": " ".join(["python", *sys.argv]),
-              "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(t0)), "machine": info,
+    result = {"benchmark": "blas_threads", "command": command_line(), "date": started, "machine": info,
               "busy_processes": args.load, "rides_per_round": args.rides, "rounds": args.rounds,
               "blas_threads": {c: rs[0]["blas_threads"] for c, rs in rounds.items()}, "median_ride": table}
-    text = json.dumps(result, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    write_result(result, args.out)
 
 
 if __name__ == "__main__":

@@ -32,7 +32,6 @@ import argparse
 import json
 import os
 import pickle
-import platform
 import random
 import statistics
 import sys
@@ -46,6 +45,7 @@ for p in (ROOT, ROOT / "benchmarks"):
         sys.path.insert(0, str(p))
 
 import workspace_box as wb  # noqa: E402
+from provenance import cpu_model, utc_now  # noqa: E402
 
 OUT = ROOT / "benchmarks" / "results" / "fidelity_cv.json"
 C3_READINGS = {"lateral+surge": "default", "lateral": "lateral-C3"}
@@ -54,10 +54,8 @@ C3_READINGS = {"lateral+surge": "default", "lateral": "lateral-C3"}
 
 def machine() -> dict[str, Any]:
     """nproc, CPU model, load average and date of the run."""
-    model = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                  if line.startswith("model name")), platform.processor())
-    return {"nproc": os.cpu_count(), "cpu": model, "loadavg": list(os.getloadavg()),
-            "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    return {"nproc": os.cpu_count(), "cpu": cpu_model(), "loadavg": list(os.getloadavg()),
+            "date": utc_now(),
             "note": "shared 2-core box (8 sessions); figures are counts, not timings"}
 
 

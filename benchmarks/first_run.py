@@ -14,28 +14,17 @@ the import-time bytecode compilation on top.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
-import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+from provenance import machine_info, utc_now, write_result
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTICE = "compiling numerical kernels"
-
-
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def run(cache: Path, db: Path, budget: int) -> dict:
@@ -82,16 +71,12 @@ def main() -> None:
               "first_run": cold, "warm_run": warm,
               "compile_overhead_s": round(cold["wall_s"] - warm["wall_s"], 2),
               "cold_over_warm": round(cold["wall_s"] / warm["wall_s"], 2),
-              "machine": {"nproc": os.cpu_count(), "cpu": _cpu_model(), "python": platform.python_version(),
-                          "loadavg_before": [round(x, 2) for x in load_before],
-                          "loadavg_after": [round(x, 2) for x in load_after],
-                          "note": "a shared machine: other jobs ran on the same cores"},
-              "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
+              "machine": machine_info("a shared machine: other jobs ran on the same cores",
+                                      loadavg_before=[round(x, 2) for x in load_before],
+                                      loadavg_after=[round(x, 2) for x in load_after]),
+              "date": utc_now(),
               "regenerate": "python benchmarks/first_run.py --out benchmarks/results/first_run.json"}
-    text = json.dumps(result, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    write_result(result, args.out)
 
 
 if __name__ == "__main__":

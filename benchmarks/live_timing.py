@@ -25,7 +25,6 @@ its tables: ``python -m benchmarks.pages``).
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import os
 import platform
@@ -36,6 +35,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from provenance import command_line, cpu_model, utc_now
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -74,13 +74,7 @@ def programme(minutes: float) -> Track:
 
 
 def machine() -> dict:
-    cpu = "unknown"
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                   if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return {"nproc": os.cpu_count(), "cpu": cpu, "load_avg": list(os.getloadavg()),
+    return {"nproc": os.cpu_count(), "cpu": cpu_model(), "load_avg": list(os.getloadavg()),
             "python": platform.python_version(),
             "shared": "the box is shared with other sessions' jobs (2 cores, up to 8 helpers)"}
 
@@ -165,8 +159,7 @@ def main() -> None:
     args = ap.parse_args()
     names = [n for n, s in MCAS.items() if s.causal] if args.mca == "all" else args.mca.split(",")
     track = programme(args.minutes)
-    result = {"benchmark": "live_timing", "command": " ".join(["python", *sys.argv]),
-              "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"), "machine": machine(),
+    result = {"benchmark": "live_timing", "command": command_line(), "date": utc_now(), "machine": machine(),
               "ride": {"track": track.name, "duration_s": track.duration, "Ts_s": track.Ts, "k": K,
                        "preset": "default"},
               "rsi_overhead_per_cycle": rsi_overhead(), "compute": [], "realtime": []}

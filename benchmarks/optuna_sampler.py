@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import sys
 import time
@@ -39,6 +38,7 @@ import optuna
 
 sys.path.insert(0, str(Path(__file__).parent))
 from cec_functions import cec_function  # noqa: E402
+from provenance import command_line, cpu_model, utc_now  # noqa: E402
 from tuning_problems import PROBLEMS, problem_of  # noqa: E402
 
 from tuner.baselines import INFEASIBLE_PENALTY  # noqa: E402
@@ -127,12 +127,7 @@ def medians(runs: dict[str, list[dict]]) -> dict:
 
 
 def machine() -> dict:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
-    except (OSError, StopIteration):
-        cpu = platform.processor()
-    return {"nproc": os.cpu_count(), "cpu": cpu, "load_avg_start": list(os.getloadavg()),
+    return {"nproc": os.cpu_count(), "cpu": cpu_model(), "load_avg_start": list(os.getloadavg()),
             "note": "shared box (8 helpers on 2 cores): wall times are loaded; the side-by-side ratios hold"}
 
 
@@ -178,8 +173,7 @@ def main() -> None:
     optuna.logging.set_verbosity(optuna.logging.ERROR)
     samplers = args.samplers.split(",")
     parts = args.parts.split(",")
-    out: dict = {"command": "python benchmarks/optuna_sampler.py " + " ".join(sys.argv[1:]),
-                 "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "machine": machine(),
+    out: dict = {"command": command_line(), "date": utc_now(), "machine": machine(),
                  "optuna": optuna.__version__}
     if "problems" in parts:
         out["problems"] = {}

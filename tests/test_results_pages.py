@@ -102,3 +102,18 @@ def test_results_files_have_stable_names_and_are_cited():
     for path in sorted(RESULTS.iterdir()):
         assert not re.search(r"_s\d+(_|$)|_v\d+(_|$)|_vs_|_[0-9a-f]{7,40}$", path.stem), path.name
         assert path.name in cited, f"{path.name} is cited by no page (superseded? delete it: git keeps it)"
+
+
+def test_a_benchmarks_machine_and_file_render_on_a_page(tmp_path, capsys):
+    """What ``benchmarks/provenance.py`` writes (machine fields, the file printed and written) is what the
+    pages read: the command and every machine field appear in the provenance lines."""
+    from benchmarks.provenance import machine_info, write_result
+
+    m = machine_info("a box shared with other jobs", loadavg_start=[1.5, 0.5, 0.25])
+    out = tmp_path / "result.json"
+    write_result({"benchmark": "x", "command": "python benchmarks/x.py", "machine": m}, out)
+    assert capsys.readouterr().out == out.read_text()
+    assert core.provenance(json.loads(out.read_text())) == (
+        "- command: python benchmarks/x.py\n"
+        f"- machine: {m['nproc']} cores, {m['cpu']}, Python {m['python']}, load average 1.5, "
+        "a box shared with other jobs")
