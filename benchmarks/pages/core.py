@@ -108,6 +108,19 @@ def table(head: Iterable[str], rows: Iterable[Iterable[Any]]) -> str:
     return "\n".join(lines)
 
 
+def sourced_table(
+    head: Iterable[str],
+    rows: Iterable[Iterable[Any]],
+    *docs: Mapping[str, Any],
+    intro: str = "",
+    note: str = "",
+) -> str:
+    """The usual block of a results page: the paragraph ``intro`` (if any), the table of ``rows`` under
+    ``head``, the paragraph ``note`` (if any) and the provenance lines of the results files ``docs``."""
+    text = table(head, rows) + (f"\n\n{note}" if note else "") + "\n\n" + provenance(*docs)
+    return f"{intro}\n\n{text}" if intro else text
+
+
 def fmt(x: float | None, digits: int = 3) -> str:
     """``digits`` significant digits (whole numbers below 1e6 in full), '–' for a missing value."""
     if x is None:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .core import fixed, median, provenance, rendering, span, table
+from .core import fixed, median, rendering, sourced_table, span, table
 
 
 @rendering("hardening.open_list", "api_hardening.json")
@@ -24,26 +24,22 @@ def open_list(d: dict) -> str:
             )
         )
     first = d["raw"][0]["list"]
-    return (
+    head = (
+        "clients",
+        "p50 ms",
+        "p99 ms (runs)",
+        "median p99 ms",
+        "requests/s",
+        "server CPU ms / request",
+        "p99 ms, polling 1/s",
+        "RSS growth MB",
+    )
+    intro = (
         f"{first['studies']} stored studies with {first['csv_kb']} KB CSVs, "
         f"{first['clients']} concurrent clients "
-        f"`GET /api/studies?limit=1`, {first['n']} requests per run, three runs per client kind.\n\n"
-        + table(
-            (
-                "clients",
-                "p50 ms",
-                "p99 ms (runs)",
-                "median p99 ms",
-                "requests/s",
-                "server CPU ms / request",
-                "p99 ms, polling 1/s",
-                "RSS growth MB",
-            ),
-            rows,
-        )
-        + "\n\n"
-        + provenance(d)
+        f"`GET /api/studies?limit=1`, {first['n']} requests per run, three runs per client kind."
     )
+    return sourced_table(head, rows, d, intro=intro)
 
 
 @rendering("hardening.streams", "api_hardening.json")
@@ -72,7 +68,7 @@ def api_latency(d: dict) -> str:
         (r["load"], fixed(r["p50_ms"], 1), ", ".join(f"{x:g}" for x in r["p99_ms_runs"]), r["requests_per_s"])
         for r in d["rows"]
     ]
-    return table(("load", "p50 ms", "p99 ms (runs)", "requests/s"), rows) + "\n\n" + provenance(d)
+    return sourced_table(("load", "p50 ms", "p99 ms (runs)", "requests/s"), rows, d)
 
 
 @rendering("hardening.store", "store_throughput.json")
@@ -86,11 +82,8 @@ def store(d: dict) -> str:
         )
         for engine, e in d["engines"].items()
     ]
-    return (
-        table(("engine", "mcatune store trials/s", "Optuna RDBStorage trials/s", "ratio"), rows)
-        + f"\n\nTrial: {d['trial']}.\n\n"
-        + provenance(d)
-    )
+    head = ("engine", "mcatune store trials/s", "Optuna RDBStorage trials/s", "ratio")
+    return sourced_table(head, rows, d, note=f"Trial: {d['trial']}.")
 
 
 @rendering("hardening.dashboard", "dashboard_load.json")
@@ -103,12 +96,8 @@ def dashboard(d: dict) -> str:
         )
         for r in d["loads"]
     ]
-    return (
-        f"{d['studies']} done studies × {d['trials_per_study']:,} trials.\n\n"
-        + table(("load", "wall s (goto → heatmap rendered)", "render mark ms"), rows)
-        + "\n\n"
-        + provenance(d)
-    )
+    intro = f"{d['studies']} done studies × {d['trials_per_study']:,} trials."
+    return sourced_table(("load", "wall s (goto → heatmap rendered)", "render mark ms"), rows, d, intro=intro)
 
 
 @rendering("hardening.uploads", "sweep_create.json")
@@ -117,12 +106,7 @@ def uploads(d: dict) -> str:
         (side, span(d[side]["request_s"], 2, " s"), f"{d[side]['sqlite_mb']} MB", d[side]["storage"])
         for side in ("before", "after")
     ]
-    return (
-        f"{d['request']}.\n\n"
-        + table(("", "request time", "SQLite file", "CSV stored"), rows)
-        + "\n\n"
-        + provenance(d)
-    )
+    return sourced_table(("", "request time", "SQLite file", "CSV stored"), rows, d, intro=f"{d['request']}.")
 
 
 @rendering("hardening.open_list_p99", "api_hardening.json", block=False)
@@ -146,15 +130,13 @@ def blas_threads(d: dict) -> str:
         (mca, fixed(r["default_threads_ms"], 1), fixed(r["one_thread_ms"], 1), f"{r['ratio']:.2f}×")
         for mca, r in d["median_ride"].items()
     ]
-    return (
+    intro = (
         f"Median of {d['rounds']} rounds × {d['rides_per_round']} rides, {d['busy_processes']} busy-loop "
         f"processes running beside. Threads of the rides' BLAS pools (threadpoolctl): "
         f"{', '.join(map(str, d['blas_threads']['default']))} with the libraries' defaults, "
-        f"{', '.join(map(str, d['blas_threads']['mcatune']))} with mcatune's.\n\n"
-        + table(("MCA", "default threads ms", "one thread ms", "speed-up"), rows)
-        + "\n\n"
-        + provenance(d)
+        f"{', '.join(map(str, d['blas_threads']['mcatune']))} with mcatune's."
     )
+    return sourced_table(("MCA", "default threads ms", "one thread ms", "speed-up"), rows, d, intro=intro)
 
 
 @rendering("hardening.blas_speedup", "blas_threads.json", block=False)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .core import fixed, provenance, rendering, span, table
+from .core import fixed, provenance, rendering, sourced_table, span, table
 
 
 def _mca_name(mca: str) -> str:
@@ -30,7 +30,7 @@ def simulate(tuner: dict, glibc: dict) -> str:
         "ratio, glibc's allocator",
         "MF before / after",
     )
-    return table(head, rows) + "\n\n" + provenance(tuner)
+    return sourced_table(head, rows, tuner)
 
 
 @rendering("speed.main_job", "main_job.json")
@@ -49,24 +49,16 @@ def main_job(d: dict) -> str:
                 f"{b['cost']:.3g}",
             )
         )
-    return (
-        f"`mcatune tune {t['args']}`\n\n"
-        + table(("tree", "wall s", "best trial", "MF", "k_S", "cost"), rows)
-        + "\n\n"
-        + provenance(d)
-    )
+    head = ("tree", "wall s", "best trial", "MF", "k_S", "cost")
+    return sourced_table(head, rows, d, intro=f"`mcatune tune {t['args']}`")
 
 
 @rendering("speed.sweep", "sweep.json")
 def sweep(d: dict) -> str:
     rows = [(r["code"], fixed(r["command_wall_s"], 1), fixed(r["sweep_wall_s"], 1)) for r in d["runs"]]
     rows.append(("before the speed work", fixed(d["before_speed_work_wall_s"], 0), "–"))
-    return (
-        table(("code", "command wall s", "the sweep's own wall_s"), rows)
-        + f"\n\n{d['cells_MF_15']} of {d['studies']} cells end at MF 15, {d['cells_MF_ge_14']} at MF ≥ 14."
-        + "\n\n"
-        + provenance(d)
-    )
+    note = f"{d['cells_MF_15']} of {d['studies']} cells end at MF 15, {d['cells_MF_ge_14']} at MF ≥ 14."
+    return sourced_table(("code", "command wall s", "the sweep's own wall_s"), rows, d, note=note)
 
 
 @rendering("speed.cold_start", "cold_start_warm.json", "cold_start_cold.json")
@@ -113,14 +105,8 @@ def fixed_cost(d: dict) -> str:
         )
         for m, r in d["mcas"].items()
     ]
-    return (
-        table(
-            ("MCA", f"ms on {d['samples'][-1]} samples", "per call ms", "per sample µs", "per-call share"),
-            rows,
-        )
-        + "\n\n"
-        + provenance(d)
-    )
+    head = ("MCA", f"ms on {d['samples'][-1]} samples", "per call ms", "per sample µs", "per-call share")
+    return sourced_table(head, rows, d)
 
 
 # --- figures ------------------------------------------------------------------------------------------
@@ -205,7 +191,7 @@ def first_run(d: dict) -> str:
              f"{r['best_MF']} / {r['best_k_S']:.3f}")
             for name, r in (("empty numba cache (first run)", d["first_run"]), ("warm", d["warm_run"]))]
     head = ("run", "wall s", "tuning s", "compile notice", "first progress after s", "best MF / k_S")
-    return table(head, rows) + "\n\n" + provenance(d)
+    return sourced_table(head, rows, d)
 
 
 @rendering("first_run.cold", "first_run.json", block=False)
