@@ -42,6 +42,12 @@ WRIST_SINGULAR = 1
 OUT_OF_REACH = 2
 """``inverse`` status bit: the wrist centre is beyond the arm's stretch (or inside its fold); the axes
 are those of the nearest stretched/folded arm."""
+A1_HELD = 4
+"""Internal ``_directions`` bit: the wrist centre is on the A1 axis, A1 is held at the previous value."""
+DIRECTIONS = ("c1", "s1", "c2", "s2", "cos_gamma", "sin_gamma", "c4", "s4", "c5", "s5", "c6", "s6",
+              "M00", "M10", "M20")
+"""What ``_directions`` returns per sample: cos/sin of θ1, θ2, γ = θ3 − β and (up to a positive factor)
+of θ4-θ6 on the σ = +1 wrist branch, and the entries of R3ᵀ·R_f the singular wrist needs."""
 
 SINGULAR_EPS = 1e-12
 """|sin θ5| below which the wrist counts as exactly singular (A4 held)."""
@@ -153,7 +159,8 @@ class SerialRobot:
         poses = np.ascontiguousarray(poses, dtype=float)
         if trig is None:
             trig = bryant_trig(*(np.ascontiguousarray(poses[:, j]) for j in (3, 4, 5)))
-        return _axes_kernel(dh, self.geometry, R_fe, p_fe, poses, trig, self.start, EE_START_ORIENTATION)
+        Qt, status, reach = _axes_kernel(dh, self.geometry, R_fe, p_fe, poses, trig, self.start)
+        return Qt.T, status, reach
 
     def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return forward_many(self, Q)
@@ -274,34 +281,35 @@ def _step(x, y, ref, c_ref, s_ref):
 
 
 @inlined
-def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
-    """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R.
+def _directions(dh, geo, R_fe, p_fe, p0, p1, p2, R, elbow, c1_held, s1_held):
+    """The per-sample half of the closed-form IK of the spherical-wrist chain: no state but the elbow.
 
-    ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin (for
-    A3 those of γ = θ3 − β; for A4-A6 up to a positive factor); both are updated in place to the
-    solution on the branch nearest the previous one.  Returns (status bits, reach margin of the wrist
-    centre in m, < 0 out of reach).
-    Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
+    For EE position (p0, p1, p2) and K_E rotation ``R`` (9 entries, row-major) returns the directions
+    of every joint angle as a 15-tuple (:data:`DIRECTIONS`), the status bits (with :data:`A1_HELD`
+    when the wrist centre is on the A1 axis: then A1 is held at (``c1_held``, ``s1_held``)) and the
+    reach margin of the wrist centre (m, < 0 out of reach).  ``elbow`` is the sign of γ = θ3 − β of
+    the branch followed (:func:`_elbow`).  Which multiple of 2π, and which wrist branch σ, is
+    :func:`_follow`'s, so the long arithmetic of a sample does not wait for the previous sample's.
     """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
     status = 0
     # flange pose: R_f = R·R_feᵀ, p_f = p − R_f·p_fe (the EE itself when K_E is the flange frame)
     if geo[19] > 0.5:
-        f00, f01, f02, f10, f11, f12 = R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2]
-        f20, f21, f22 = R[2, 0], R[2, 1], R[2, 2]
-        pf0, pf1, pf2 = p[0], p[1], p[2]
+        f00, f01, f02, f10, f11, f12, f20, f21, f22 = R
+        pf0, pf1, pf2 = p0, p1, p2
     else:
-        f00 = R[0, 0] * R_fe[0, 0] + R[0, 1] * R_fe[0, 1] + R[0, 2] * R_fe[0, 2]
-        f01 = R[0, 0] * R_fe[1, 0] + R[0, 1] * R_fe[1, 1] + R[0, 2] * R_fe[1, 2]
-        f02 = R[0, 0] * R_fe[2, 0] + R[0, 1] * R_fe[2, 1] + R[0, 2] * R_fe[2, 2]
-        f10 = R[1, 0] * R_fe[0, 0] + R[1, 1] * R_fe[0, 1] + R[1, 2] * R_fe[0, 2]
-        f11 = R[1, 0] * R_fe[1, 0] + R[1, 1] * R_fe[1, 1] + R[1, 2] * R_fe[1, 2]
-        f12 = R[1, 0] * R_fe[2, 0] + R[1, 1] * R_fe[2, 1] + R[1, 2] * R_fe[2, 2]
-        f20 = R[2, 0] * R_fe[0, 0] + R[2, 1] * R_fe[0, 1] + R[2, 2] * R_fe[0, 2]
-        f21 = R[2, 0] * R_fe[1, 0] + R[2, 1] * R_fe[1, 1] + R[2, 2] * R_fe[1, 2]
-        f22 = R[2, 0] * R_fe[2, 0] + R[2, 1] * R_fe[2, 1] + R[2, 2] * R_fe[2, 2]
-        pf0 = p[0] - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2])
-        pf1 = p[1] - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2])
-        pf2 = p[2] - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2])
+        f00 = r00 * R_fe[0, 0] + r01 * R_fe[0, 1] + r02 * R_fe[0, 2]
+        f01 = r00 * R_fe[1, 0] + r01 * R_fe[1, 1] + r02 * R_fe[1, 2]
+        f02 = r00 * R_fe[2, 0] + r01 * R_fe[2, 1] + r02 * R_fe[2, 2]
+        f10 = r10 * R_fe[0, 0] + r11 * R_fe[0, 1] + r12 * R_fe[0, 2]
+        f11 = r10 * R_fe[1, 0] + r11 * R_fe[1, 1] + r12 * R_fe[1, 2]
+        f12 = r10 * R_fe[2, 0] + r11 * R_fe[2, 1] + r12 * R_fe[2, 2]
+        f20 = r20 * R_fe[0, 0] + r21 * R_fe[0, 1] + r22 * R_fe[0, 2]
+        f21 = r20 * R_fe[1, 0] + r21 * R_fe[1, 1] + r22 * R_fe[1, 2]
+        f22 = r20 * R_fe[2, 0] + r21 * R_fe[2, 1] + r22 * R_fe[2, 2]
+        pf0 = p0 - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2])
+        pf1 = p1 - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2])
+        pf2 = p2 - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2])
     # wrist centre W = p_f − d6·z5 with z5 = R_f·(0, sin α6, cos α6)
     d6, s6, c6 = dh[5, 2], geo[10], geo[11]
     W0 = pf0 - d6 * (f01 * s6 + f02 * c6)
@@ -309,64 +317,80 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     W2 = pf2 - d6 * (f21 * s6 + f22 * c6)
     # A1: front branch, the arm plane through Z_0 and W
     h = math.sqrt(W0 * W0 + W1 * W1)
+    # W in frame 1 (R1 = Rz(θ1)·Rx(α1)): its x and y; z is 0 (d2 = d3 = 0); x = h − a1 on the front branch
+    a1 = dh[0, 0]
     if h < 1e-12:
-        t1, c1, s1 = th[0], cs[0], cs[1]
+        status |= A1_HELD
+        c1, s1 = c1_held, s1_held
+        wx = c1 * (W0 - a1 * c1) + s1 * (W1 - a1 * s1)
     else:
         inv = 1.0 / h
         c1, s1 = W0 * inv, W1 * inv
-        t1 = _step(c1, s1, th[0], cs[0], cs[1])
+        wx = h - a1
     sa1, sa3 = geo[0], geo[4]   # sin α1, sin α3 = ±1 (cos = 0)
-    # W in frame 1 (R1 = Rz(θ1)·Rx(α1)): its x and y; z is 0 (d2 = d3 = 0)
-    v0, v1, v2 = W0 - dh[0, 0] * c1, W1 - dh[0, 0] * s1, W2 - dh[0, 2]
-    wx = c1 * v0 + s1 * v1
-    wy = sa1 * v2
-    # A2/A3: the triangle of a2 and L, γ = θ3 − β; the elbow branch of the previous sample
-    a2, L, beta = dh[1, 0], geo[12], geo[13]
-    rho = math.sqrt(wx * wx + wy * wy)
+    wy = sa1 * (W2 - dh[0, 2])
+    # A2/A3: the triangle of a2 and L, γ = θ3 − β on the elbow branch followed
+    a2, L = dh[1, 0], geo[12]
+    rho2 = wx * wx + wy * wy
+    rho = math.sqrt(rho2)
     reach = min(geo[14] - rho, rho - geo[15])
-    cg = (rho * rho - a2 * a2 - L * L) / (2.0 * a2 * L)
+    cg = (rho2 - a2 * a2 - L * L) / (2.0 * a2 * L)
     if cg > 1.0 or cg < -1.0:
-        status |= 2
+        status |= OUT_OF_REACH
         cg = min(1.0, max(-1.0, cg))
-    sg = math.sqrt(1.0 - cg * cg)
-    if cs[5] < 0.0 or (cs[5] == 0.0 and geo[18] < 0.0):   # the sign of the previous γ
-        sg = -sg
-    t3 = _step(cg, sg, th[2] - beta, cs[4], cs[5]) + beta
+    sg = elbow * math.sqrt(1.0 - cg * cg)
     c3, s3 = cg * geo[16] - sg * geo[17], sg * geo[16] + cg * geo[17]
-    # θ2 = angle of w − angle of (a2 + L·cos γ, L·sin γ)
+    # θ2 = angle of w − angle of u = (a2 + L·cos γ, L·sin γ); |(x2, y2)| = |w|·|u|, |u|² by the
+    # law of cosines (no wait for sin γ)
     ux, uy = a2 + L * cg, L * sg
     x2, y2 = wx * ux + wy * uy, wy * ux - wx * uy
-    inv = 1.0 / math.sqrt(x2 * x2 + y2 * y2)
+    inv = 1.0 / math.sqrt(rho2 * (a2 * a2 + L * L + 2.0 * a2 * L * cg))
     c2, s2 = x2 * inv, y2 * inv
-    t2 = _step(c2, s2, th[1], cs[2], cs[3])
     # R3 = Rz(θ1)Rx(α1)·Rz(θ2 + θ3)Rx(α3) (α2 = 0; the ±90° twists make it sparse)
     c23, s23 = c2 * c3 - s2 * s3, s2 * c3 + c2 * s3
     s13 = sa1 * sa3
     m00, m01, m02 = c1 * c23, s1 * s13, c1 * s23 * sa3
     m10, m11, m12 = s1 * c23, -c1 * s13, s1 * s23 * sa3
-    m20, m21, m22 = sa1 * s23, 0.0, -c23 * s13
+    m20, m22 = sa1 * s23, -c23 * s13    # m21 = 0
     # G = R_f·Rx(α6)ᵀ: columns g0 = f0, g1 = c6·f1 + s6·f2, g2 = −s6·f1 + c6·f2
-    g00, g10, g20 = f00, f10, f20
     g21 = c6 * f21 + s6 * f22
     g02, g12, g22 = -s6 * f01 + c6 * f02, -s6 * f11 + c6 * f12, -s6 * f21 + c6 * f22
     # M = R3ᵀ·G = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5)Rz(θ6) (the entries the wrist needs)
-    M00 = m00 * g00 + m10 * g10 + m20 * g20
+    M00 = m00 * f00 + m10 * f10 + m20 * f20
     M02 = m00 * g02 + m10 * g12 + m20 * g22
-    M10 = m01 * g00 + m11 * g10 + m21 * g20
-    M12 = m01 * g02 + m11 * g12 + m21 * g22
-    M20 = m02 * g00 + m12 * g10 + m22 * g20
+    M10 = m01 * f00 + m11 * f10
+    M12 = m01 * g02 + m11 * g12
+    M20 = m02 * f00 + m12 * f10 + m22 * f20
     M21 = m02 * (c6 * f01 + s6 * f02) + m12 * (c6 * f11 + s6 * f12) + m22 * g21
     M22 = m02 * g02 + m12 * g12 + m22 * g22
     s4, s5 = geo[6], geo[8]
     c5 = -M22 * s4 * s5
     r5 = math.sqrt(M02 * M02 + M12 * M12)
     if r5 < SINGULAR_EPS:
+        status |= WRIST_SINGULAR
+    # σ = +1 wrist branch, (cos, sin) up to a positive factor: _step needs only their direction
+    d = (c1, s1, c2, s2, cg, sg, s5 * M02, s5 * M12, c5, r5, s4 * M20, -s4 * M21, M00, M10, M20)
+    return d, status, reach
+
+
+@inlined
+def _follow(geo, d, status, th, cs):
+    """The in-order half of the IK: every angle of the directions ``d`` (:func:`_directions`) on the
+    branch nearest the previous sample's, whose DH joint angles are ``th`` and their cos/sin ``cs`` (for
+    A3 those of γ = θ3 − β; for A4-A6 up to a positive factor); returns this sample's (th, cs)."""
+    c1, s1, c2, s2, cg, sg, c4, sn4, cc5, sn5, c6v, s6v, M00, M10, M20 = d
+    if status & A1_HELD:
+        t1, c1, s1 = th[0], cs[0], cs[1]
+    else:
+        t1 = _step(c1, s1, th[0], cs[0], cs[1])
+    t2 = _step(c2, s2, th[1], cs[2], cs[3])
+    t3 = _step(cg, sg, th[2] - geo[13], cs[4], cs[5]) + geo[13]
+    if status & WRIST_SINGULAR:
         # θ5 = 0 or π: A4 held, A6 from N = (Rz(θ4)Rx(α4)Rz(θ5)Rx(α5))ᵀ·M = Rz(θ6)
-        status |= 1
         t4, c4, sn4 = th[3], math.cos(th[3]), math.sin(th[3])
-        cc5, sn5 = (1.0 if c5 >= 0.0 else -1.0), 0.0
+        cc5, sn5 = (1.0 if cc5 >= 0.0 else -1.0), 0.0
         t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
-        ca4, ca5 = geo[7], geo[9]
+        s4, ca4, s5, ca5 = geo[6], geo[7], geo[8], geo[9]
         # columns 0 and 1 of A = Rz(θ4)Rx(α4)Rz(θ5)Rx(α5)
         x0, x1, x2 = cc5, sn5, 0.0
         y0, y1, y2 = -sn5 * ca5, cc5 * ca5, s5
@@ -379,10 +403,6 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
     else:
         # σ = +1 branch; σ = −1 is θ4 + π, −θ5, θ6 + π: take the one nearest the previous axes
-        # (cos, sin) up to a positive factor: _step needs only their direction
-        cc5, sn5 = c5, r5
-        c4, sn4 = s5 * M02, s5 * M12
-        c6v, s6v = s4 * M20, -s4 * M21
         t4 = _step(c4, sn4, th[3], cs[6], cs[7])
         t5 = _step(cc5, sn5, th[4], cs[8], cs[9])
         t6 = _step(c6v, s6v, th[5], cs[10], cs[11])
@@ -393,10 +413,32 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
             if abs(b4 - th[3]) + abs(b5 - th[4]) + abs(b6 - th[5]) < moved:
                 t4, t5, t6 = b4, b5, b6
                 c4, sn4, sn5, c6v, s6v = -c4, -sn4, -sn5, -c6v, -s6v
-    th[0], th[1], th[2], th[3], th[4], th[5] = t1, t2, t3, t4, t5, t6
-    cs[0], cs[1], cs[2], cs[3], cs[4], cs[5] = c1, s1, c2, s2, cg, sg
-    cs[6], cs[7], cs[8], cs[9], cs[10], cs[11] = c4, sn4, cc5, sn5, c6v, s6v
-    return status, reach
+    return (t1, t2, t3, t4, t5, t6), (c1, s1, c2, s2, cg, sg, c4, sn4, cc5, sn5, c6v, s6v)
+
+
+@inlined
+def _elbow(geo, cs):
+    """The sign of γ = θ3 − β of the previous sample (``cs[5]``; at 0 the start pose's, ``geo[18]``)."""
+    return -1.0 if cs[5] < 0.0 or (cs[5] == 0.0 and geo[18] < 0.0) else 1.0
+
+
+@inlined
+def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
+    """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R (3, 3).
+
+    ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin; both are
+    updated in place to the solution on the branch nearest the previous one (:func:`_directions`
+    then :func:`_follow`).  Returns (status bits, reach margin of the wrist centre in m, < 0 out of
+    reach).  Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
+    """
+    Rt = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2])
+    d, status, reach = _directions(dh, geo, R_fe, p_fe, p[0], p[1], p[2], Rt, _elbow(geo, cs), cs[0], cs[1])
+    th_t, cs_t = _follow(geo, d, status, th, cs)
+    for i in range(6):
+        th[i] = th_t[i]
+    for i in range(12):
+        cs[i] = cs_t[i]
+    return status & (WRIST_SINGULAR | OUT_OF_REACH), reach
 
 
 @inlined
@@ -428,39 +470,56 @@ def bryant_trig(phi, theta, psi):
 
 
 @inlined
-def _bryant_times(sc, k, R0, out):
-    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) of sample k (sines and cosines ``sc``, :func:`bryant_trig`) times R0."""
+def _times_column(a, b, c, R0, j):
+    """The row (a, b, c) times column j of R0."""
+    return a * R0[0, j] + b * R0[1, j] + c * R0[2, j]
+
+
+@inlined
+def _bryant_rotation(sc, k, R0):
+    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) of sample k (sines and cosines ``sc``, :func:`bryant_trig`) times R0,
+    as 9 entries row-major."""
     sf, cf, st, ct, sp, cp = sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k]
     m00, m01, m02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
     m10, m11, m12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
     m20, m21, m22 = -st, ct * sf, ct * cf
-    for c in range(3):
-        out[0, c] = m00 * R0[0, c] + m01 * R0[1, c] + m02 * R0[2, c]
-        out[1, c] = m10 * R0[0, c] + m11 * R0[1, c] + m12 * R0[2, c]
-        out[2, c] = m20 * R0[0, c] + m21 * R0[1, c] + m22 * R0[2, c]
+    return (_times_column(m00, m01, m02, R0, 0), _times_column(m00, m01, m02, R0, 1),
+            _times_column(m00, m01, m02, R0, 2), _times_column(m10, m11, m12, R0, 0),
+            _times_column(m10, m11, m12, R0, 1), _times_column(m10, m11, m12, R0, 2),
+            _times_column(m20, m21, m22, R0, 0), _times_column(m20, m21, m22, R0, 1),
+            _times_column(m20, m21, m22, R0, 2))
+
+
+@compiled
+def _rotation_kernel(sc, R0):
+    """:func:`_bryant_rotation` of sample 0 as a (3, 3) array."""
+    return np.array(_bryant_rotation(sc, 0, R0)).reshape(3, 3)
 
 
 @compiled(fastmath=True)
-def _axes_kernel(dh, geo, R_fe, p_fe, poses, sc, q_start, R0):
-    """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Q, status, reach);
-    ``sc`` the sines and cosines of the pose angles (:func:`bryant_trig`)."""
+def _axes_kernel(dh, geo, R_fe, p_fe, poses, sc, q_start):
+    """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Qᵀ (6, n), status, reach);
+    ``sc`` the sines and cosines of the pose angles (:func:`bryant_trig`).  The arithmetic of
+    :func:`_inverse_into`, sample after sample, its state in registers (tuples) instead of arrays and
+    K_E's start orientation a compile-time constant."""
     n = poses.shape[0]
-    Q = np.empty((n, 6))
+    Qt = np.empty((6, n))
     status = np.empty(n, dtype=np.int64)
     reach = np.empty(n)
-    R = np.empty((3, 3))
-    p = np.empty(3)
-    th = np.empty(6)
-    cs = np.empty(12)
-    _state_from_axes(dh, geo, q_start, th, cs)
+    th0, cs0 = np.empty(6), np.empty(12)
+    _state_from_axes(dh, geo, q_start, th0, cs0)
+    elbow = _elbow(geo, cs0)    # the elbow branch never changes along a ride (sin γ keeps its sign)
+    th = (th0[0], th0[1], th0[2], th0[3], th0[4], th0[5])
+    cs = (cs0[0], cs0[1], cs0[2], cs0[3], cs0[4], cs0[5], cs0[6], cs0[7], cs0[8], cs0[9], cs0[10], cs0[11])
     for k in range(n):
-        _bryant_times(sc, k, R0, R)
-        p[0], p[1], p[2] = poses[k, 0], poses[k, 1], poses[k, 2]
-        s, m = _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs)
-        status[k] = s
+        d, s, m = _directions(dh, geo, R_fe, p_fe, poses[k, 0], poses[k, 1], poses[k, 2],
+                              _bryant_rotation(sc, k, EE_START_ORIENTATION), elbow, cs[0], cs[1])
+        th, cs = _follow(geo, d, s, th, cs)
+        status[k] = s & (WRIST_SINGULAR | OUT_OF_REACH)
         reach[k] = m
-        _axes_from_state(dh, th, Q[k])
-    return Q, status, reach
+        for i in range(6):
+            Qt[i, k] = (th[i] - dh[i, 3]) * dh[i, 4]
+    return Qt, status, reach
 
 
 # --- public API
@@ -488,8 +547,7 @@ def ee_pose_to_matrix(pose6: Any) -> tuple[np.ndarray, np.ndarray]:
     = :data:`EE_START_ORIENTATION` (K_E is fixed in the cabin, K_S = K_0 at the start).
     """
     pose = np.asarray(pose6, dtype=float)
-    R = np.empty((3, 3))
-    _bryant_times(bryant_trig(*(np.array([pose[j]]) for j in (3, 4, 5))), 0, EE_START_ORIENTATION, R)
+    R = _rotation_kernel(bryant_trig(*(np.array([pose[j]]) for j in (3, 4, 5))), EE_START_ORIENTATION)
     return pose[:3].copy(), R
 
 

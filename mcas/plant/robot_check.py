@@ -6,7 +6,8 @@ Here the EE pose history of a simulated ride is turned into the axis histories q
 profile's kinematic plant (``mcas.plant.kinematics``), their rates and accelerations by
 ``numpy.gradient`` (2nd-order central differences, as the plant's own derivatives), and checked
 against the axis ranges, speeds, accelerations (an assumption: the KUKA table has none) and the
-reach.  One compiled pass does the derivatives, the per-axis extremes and the first violation.
+reach.  Compiled passes over each axis do the derivatives and the per-axis extremes; the first violation
+is searched only when there is one.
 
 Reports use the controller's convention: axis values in degrees, rates in deg/s, accelerations
 in deg/s² (the ``_deg``, ``_deg_s``, ``_deg_s2`` keys), reach in m.
@@ -20,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from mcas.kernels import compiled, inlined
-from mcas.kernels.arrays import gradient_columns
+from mcas.kernels import compiled
+from mcas.kernels.arrays import gradient_columns, gradient_into
 from mcas.plant.kinematics import OUT_OF_REACH, WRIST_SINGULAR, Kinematics
 
 LIMITS = ("range_min", "range_max", "speed", "accel", "reach")
@@ -37,52 +38,55 @@ CHECK_ASSUMPTIONS = (
 )
 
 
-@inlined
-def _rate(Q, k, j, h, n):
-    """numpy.gradient(Q[:, j], h, edge_order=2) at sample k."""
-    if k == 0:
-        return (-1.5 * Q[0, j] + 2.0 * Q[1, j] - 0.5 * Q[2, j]) / h
-    if k == n - 1:
-        return (0.5 * Q[n - 3, j] - 2.0 * Q[n - 2, j] + 1.5 * Q[n - 1, j]) / h
-    return (Q[k + 1, j] - Q[k - 1, j]) / (2.0 * h)
+@compiled
+def _check_axes(Qt, h, q_min, q_max, qd_max, qdd_max, status):
+    """Per-axis min, max, peak |rate|, peak |accel| (m, 4) of the axis histories Qt (m, n) and the
+    first violation (sample, axis, limit index into LIMITS; -1 when none): axis by axis on contiguous
+    rows, the first violation searched only when there is one (:func:`_first_violation`)."""
+    m, n = Qt.shape
+    stats = np.empty((m, 4))
+    qd, qdd = np.empty(n), np.empty(n)
+    bad = False
+    for k in range(n):
+        bad |= (status[k] & 2) != 0
+    for j in range(m):
+        q = Qt[j]
+        gradient_into(q, h, 2, qd)
+        gradient_into(qd, h, 2, qdd)
+        lo, hi, rate, acc = q[0], q[0], 0.0, 0.0
+        for k in range(n):
+            lo, hi = min(lo, q[k]), max(hi, q[k])
+            rate, acc = max(rate, abs(qd[k])), max(acc, abs(qdd[k]))
+            bad |= ((q[k] < q_min[j]) | (q[k] > q_max[j]) | (abs(qd[k]) > qd_max[j])
+                    | (abs(qdd[k]) > qdd_max[j]))
+        stats[j, 0], stats[j, 1], stats[j, 2], stats[j, 3] = lo, hi, rate, acc
+    first = _first_violation(Qt, h, q_min, q_max, qd_max, qdd_max, status) if bad else (-1, -1, -1)
+    return stats, first
 
 
 @compiled
-def _check_axes(Q, h, q_min, q_max, qd_max, qdd_max, status):
-    """Per-axis min, max, peak |rate|, peak |accel| (m, 4) and the first violation
-    (sample, axis, limit index into LIMITS; -1 when none) of the axis history Q (n, m)."""
-    n, m = Q.shape
-    Qd = np.empty((n, m))
-    for k in range(n):
-        for j in range(m):
-            Qd[k, j] = _rate(Q, k, j, h, n)
-    stats = np.empty((m, 4))
+def _first_violation(Qt, h, q_min, q_max, qd_max, qdd_max, status):
+    """(sample, axis, limit) of the first violation in time: out of reach before the axes, the axes in
+    order, each below/above its range, past its speed, past its acceleration; (-1, -1, -1) if none."""
+    m, n = Qt.shape
+    Qd, Qdd = np.empty((m, n)), np.empty((m, n))
     for j in range(m):
-        stats[j, 0], stats[j, 1], stats[j, 2], stats[j, 3] = Q[0, j], Q[0, j], 0.0, 0.0
-    first = np.array([-1, -1, -1])
+        gradient_into(Qt[j], h, 2, Qd[j])
+        gradient_into(Qd[j], h, 2, Qdd[j])
     for k in range(n):
-        if status[k] & 2 and first[0] < 0:
-            first[0], first[1], first[2] = k, -1, 4
+        if status[k] & 2:
+            return k, -1, 4
         for j in range(m):
-            q, qd = Q[k, j], Qd[k, j]
-            a = _rate(Qd, k, j, h, n)
-            stats[j, 0] = min(stats[j, 0], q)
-            stats[j, 1] = max(stats[j, 1], q)
-            stats[j, 2] = max(stats[j, 2], abs(qd))
-            stats[j, 3] = max(stats[j, 3], abs(a))
-            if first[0] < 0:
-                limit = -1
-                if q < q_min[j]:
-                    limit = 0
-                elif q > q_max[j]:
-                    limit = 1
-                elif abs(qd) > qd_max[j]:
-                    limit = 2
-                elif abs(a) > qdd_max[j]:
-                    limit = 3
-                if limit >= 0:
-                    first[0], first[1], first[2] = k, j, limit
-    return stats, first
+            q, qd, qdd = Qt[j, k], Qd[j, k], Qdd[j, k]
+            if q < q_min[j]:
+                return k, j, 0
+            if q > q_max[j]:
+                return k, j, 1
+            if abs(qd) > qd_max[j]:
+                return k, j, 2
+            if abs(qdd) > qdd_max[j]:
+                return k, j, 3
+    return -1, -1, -1
 
 
 @dataclass(frozen=True)
@@ -231,6 +235,6 @@ def check_robot(robot: Kinematics, t: np.ndarray, ee_pose: np.ndarray, required:
     the sines and cosines of the pose angles when the plant has them (``kinematics.bryant_trig``)."""
     Q, status, reach = robot.solve(ee_pose, trig)
     h = float(t[1] - t[0])
-    stats, first = _check_axes(Q, h, *robot.limit_arrays, status)
+    stats, first = _check_axes(np.ascontiguousarray(Q.T), h, *robot.limit_arrays, status)
     return RobotCheck(robot=robot, t=t, Q=Q, status=status, reach=reach, stats=stats,
                       first=(int(first[0]), int(first[1]), int(first[2])), required=required)
