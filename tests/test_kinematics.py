@@ -166,6 +166,33 @@ def test_forward_of_inverse_at_every_sample_of_every_builtin_ride(k):
     assert worst_p < 1e-9 and worst_r < 1e-9
 
 
+def _bryant_pose(P: np.ndarray, Rs: np.ndarray) -> np.ndarray:
+    """Plant EE pose rows [x, y, z, φ, θ, ψ] of positions and K_E rotations: R = Rz(ψ)Ry(θ)Rx(φ)·R_E(0)."""
+    M = Rs @ EE_START_ORIENTATION.T
+    return np.column_stack((P, np.arctan2(M[:, 2, 1], M[:, 2, 2]), -np.arcsin(M[:, 2, 0]),
+                            np.arctan2(M[:, 1, 0], M[:, 0, 0])))
+
+
+def test_a_tool_offset_and_rotation_round_trip_through_the_whole_ride_and_the_per_sample_inverse():
+    """With a flange→EE transform (a tool 250 mm out, turned 90° about the flange's z), a smooth axis
+    path from eq. 3.1 comes back from its own EE poses, by the whole-ride solve and sample by sample."""
+    block = {"flange_to_ee": [120.0, -40.0, 250.0],
+             "flange_to_ee_rotation": [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}
+    tool = plant_profile_from_mapping({"robot": block}).robot
+    s = np.linspace(0.0, 1.0, 600)[:, None]
+    Q = EQ_3_1 + np.sin(2 * math.pi * s) * radians([30.0, 8.0, 10.0, 40.0, 20.0, 60.0])
+    P, Rs = forward_many(tool, Q)
+    assert np.abs(P - forward_many(ROBOT, Q)[0]).max() > 0.2      # the tool moves the EE
+    Q_ride, status, _ = tool.solve(_bryant_pose(P, Rs))
+    assert np.all(status == REACHABLE)
+    np.testing.assert_allclose(Q_ride, Q, atol=1e-9)
+    q_prev = EQ_3_1
+    for k in range(0, s.size, 5):
+        q_prev, st = inverse(tool, P[k], Rs[k], q_prev if k == 0 else Q_ride[k - 5])
+        assert st == REACHABLE
+        np.testing.assert_allclose(q_prev, Q_ride[k], atol=1e-9)
+
+
 def test_profile_robot_block_overrides_and_errors():
     prof = plant_profile_from_mapping({"robot": {"qdd_max": [100, 100, 100, 200, 200, 300]}})
     assert degrees(prof.robot.qdd_max) == pytest.approx([100, 100, 100, 200, 200, 300])

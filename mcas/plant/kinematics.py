@@ -54,6 +54,8 @@ SINGULAR_EPS = 1e-12
 
 EE_START_ORIENTATION = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
 """K_E at the start pose in K_0 (3.2.2): columns X_E = −Z_0 (down), Y_E = Y_0 (left), Z_E = X_0 (forward)."""
+EE_START = tuple(float(v) for v in EE_START_ORIENTATION.ravel())
+""":data:`EE_START_ORIENTATION` row-major, a compile-time constant of the compiled loops."""
 
 
 def degrees(q: Any) -> np.ndarray:
@@ -140,13 +142,10 @@ class SerialRobot:
         return np.array(self.q_start, dtype=float)
 
     @cached_property
-    def geometry(self) -> np.ndarray:
-        """The inverse kinematics' per-robot constants (``_geometry``)."""
-        geo = _geometry(self.arrays[0], np.array(self.q_start, dtype=float))
-        if self.flange_to_ee == (0.0, 0.0, 0.0) and self.flange_to_ee_rotation == (1.0, 0.0, 0.0, 0.0, 1.0,
-                                                                                   0.0, 0.0, 0.0, 1.0):
-            geo[19] = 1.0
-        return geo
+    def geometry(self) -> tuple[float, ...]:
+        """The inverse kinematics' per-robot constants (``_geometry``), a tuple: the compiled loops take
+        it by value (an array handed to their helpers would be reference-counted every sample)."""
+        return tuple(float(v) for v in _geometry(*self.arrays, self.start))
 
     @cached_property
     def limit_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -155,11 +154,10 @@ class SerialRobot:
 
     def solve(self, poses: np.ndarray, trig: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        dh, R_fe, p_fe = self.arrays
         poses = np.ascontiguousarray(poses, dtype=float)
         if trig is None:
             trig = bryant_trig(*(np.ascontiguousarray(poses[:, j]) for j in (3, 4, 5)))
-        Qt, status, reach = _axes_kernel(dh, self.geometry, R_fe, p_fe, poses, trig, self.start)
+        Qt, status, reach = _axes_kernel(self.arrays[0], self.geometry, poses, trig, self.start)
         return Qt.T, status, reach
 
     def forward_many(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -235,12 +233,13 @@ def _near(x, ref):
 
 
 @compiled
-def _geometry(dh, q_start):
+def _geometry(dh, R_fe, p_fe, q_start):
     """Per-robot constants of the inverse (see ``_inverse_into``): sin/cos of every α (0-11),
     L = |(a3, d4·sin α3)| (12), β = atan2(d4·sin α3, a3) (13), the arm's stretch and fold (14, 15),
-    cos/sin β (16, 17), the elbow branch of ``q_start`` (18: sign of γ = θ3 − β, −1 or +1) and 0 (19),
-    set to 1 by the caller when K_E is the flange frame (no flange→EE transform to apply)."""
-    g = np.empty(20)
+    cos/sin β (16, 17), the elbow branch of ``q_start`` (18: sign of γ = θ3 − β, −1 or +1), 1 when K_E
+    is the flange frame (no flange→EE transform to apply) else 0 (19), a1, d1, a2, d6 (20-23), the
+    flange→EE rotation row-major (24-32) and offset (33-35)."""
+    g = np.empty(36)
     for i in range(6):
         g[2 * i], g[2 * i + 1] = math.sin(dh[i, 1]), math.cos(dh[i, 1])
     for i in (0, 2, 3, 4):  # the ±90° twists (check_spherical_wrist): exactly ±1 and 0
@@ -252,7 +251,12 @@ def _geometry(dh, q_start):
     g[15] = abs(abs(dh[1, 0]) - g[12])
     g[16], g[17] = math.cos(g[13]), math.sin(g[13])
     g[18] = -1.0 if _near(dh[2, 3] + dh[2, 4] * q_start[2] - g[13], 0.0) < 0.0 else 1.0
-    g[19] = 0.0
+    g[19] = 1.0 if np.all(R_fe == np.eye(3)) and np.all(p_fe == 0.0) else 0.0
+    g[20], g[21], g[22], g[23] = dh[0, 0], dh[0, 2], dh[1, 0], dh[5, 2]
+    for i in range(3):
+        for j in range(3):
+            g[24 + 3 * i + j] = R_fe[i, j]
+        g[33 + i] = p_fe[i]
     return g
 
 
@@ -281,7 +285,7 @@ def _step(x, y, ref, c_ref, s_ref):
 
 
 @inlined
-def _directions(dh, geo, R_fe, p_fe, p0, p1, p2, R, elbow, c1_held, s1_held):
+def _directions(geo, p0, p1, p2, R, elbow, c1_held, s1_held):
     """The per-sample half of the closed-form IK of the spherical-wrist chain: no state but the elbow.
 
     For EE position (p0, p1, p2) and K_E rotation ``R`` (9 entries, row-major) returns the directions
@@ -298,27 +302,27 @@ def _directions(dh, geo, R_fe, p_fe, p0, p1, p2, R, elbow, c1_held, s1_held):
         f00, f01, f02, f10, f11, f12, f20, f21, f22 = R
         pf0, pf1, pf2 = p0, p1, p2
     else:
-        f00 = r00 * R_fe[0, 0] + r01 * R_fe[0, 1] + r02 * R_fe[0, 2]
-        f01 = r00 * R_fe[1, 0] + r01 * R_fe[1, 1] + r02 * R_fe[1, 2]
-        f02 = r00 * R_fe[2, 0] + r01 * R_fe[2, 1] + r02 * R_fe[2, 2]
-        f10 = r10 * R_fe[0, 0] + r11 * R_fe[0, 1] + r12 * R_fe[0, 2]
-        f11 = r10 * R_fe[1, 0] + r11 * R_fe[1, 1] + r12 * R_fe[1, 2]
-        f12 = r10 * R_fe[2, 0] + r11 * R_fe[2, 1] + r12 * R_fe[2, 2]
-        f20 = r20 * R_fe[0, 0] + r21 * R_fe[0, 1] + r22 * R_fe[0, 2]
-        f21 = r20 * R_fe[1, 0] + r21 * R_fe[1, 1] + r22 * R_fe[1, 2]
-        f22 = r20 * R_fe[2, 0] + r21 * R_fe[2, 1] + r22 * R_fe[2, 2]
-        pf0 = p0 - (f00 * p_fe[0] + f01 * p_fe[1] + f02 * p_fe[2])
-        pf1 = p1 - (f10 * p_fe[0] + f11 * p_fe[1] + f12 * p_fe[2])
-        pf2 = p2 - (f20 * p_fe[0] + f21 * p_fe[1] + f22 * p_fe[2])
+        f00 = r00 * geo[24] + r01 * geo[25] + r02 * geo[26]
+        f01 = r00 * geo[27] + r01 * geo[28] + r02 * geo[29]
+        f02 = r00 * geo[30] + r01 * geo[31] + r02 * geo[32]
+        f10 = r10 * geo[24] + r11 * geo[25] + r12 * geo[26]
+        f11 = r10 * geo[27] + r11 * geo[28] + r12 * geo[29]
+        f12 = r10 * geo[30] + r11 * geo[31] + r12 * geo[32]
+        f20 = r20 * geo[24] + r21 * geo[25] + r22 * geo[26]
+        f21 = r20 * geo[27] + r21 * geo[28] + r22 * geo[29]
+        f22 = r20 * geo[30] + r21 * geo[31] + r22 * geo[32]
+        pf0 = p0 - (f00 * geo[33] + f01 * geo[34] + f02 * geo[35])
+        pf1 = p1 - (f10 * geo[33] + f11 * geo[34] + f12 * geo[35])
+        pf2 = p2 - (f20 * geo[33] + f21 * geo[34] + f22 * geo[35])
     # wrist centre W = p_f − d6·z5 with z5 = R_f·(0, sin α6, cos α6)
-    d6, s6, c6 = dh[5, 2], geo[10], geo[11]
+    d6, s6, c6 = geo[23], geo[10], geo[11]
     W0 = pf0 - d6 * (f01 * s6 + f02 * c6)
     W1 = pf1 - d6 * (f11 * s6 + f12 * c6)
     W2 = pf2 - d6 * (f21 * s6 + f22 * c6)
     # A1: front branch, the arm plane through Z_0 and W
     h = math.sqrt(W0 * W0 + W1 * W1)
     # W in frame 1 (R1 = Rz(θ1)·Rx(α1)): its x and y; z is 0 (d2 = d3 = 0); x = h − a1 on the front branch
-    a1 = dh[0, 0]
+    a1 = geo[20]
     if h < 1e-12:
         status |= A1_HELD
         c1, s1 = c1_held, s1_held
@@ -328,9 +332,9 @@ def _directions(dh, geo, R_fe, p_fe, p0, p1, p2, R, elbow, c1_held, s1_held):
         c1, s1 = W0 * inv, W1 * inv
         wx = h - a1
     sa1, sa3 = geo[0], geo[4]   # sin α1, sin α3 = ±1 (cos = 0)
-    wy = sa1 * (W2 - dh[0, 2])
+    wy = sa1 * (W2 - geo[21])
     # A2/A3: the triangle of a2 and L, γ = θ3 − β on the elbow branch followed
-    a2, L = dh[1, 0], geo[12]
+    a2, L = geo[22], geo[12]
     rho2 = wx * wx + wy * wy
     rho = math.sqrt(rho2)
     reach = min(geo[14] - rho, rho - geo[15])
@@ -423,7 +427,7 @@ def _elbow(geo, cs):
 
 
 @inlined
-def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
+def _inverse_into(geo, p, R, th, cs):
     """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R (3, 3).
 
     ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin; both are
@@ -432,7 +436,7 @@ def _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs):
     reach).  Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
     """
     Rt = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2])
-    d, status, reach = _directions(dh, geo, R_fe, p_fe, p[0], p[1], p[2], Rt, _elbow(geo, cs), cs[0], cs[1])
+    d, status, reach = _directions(geo, p[0], p[1], p[2], Rt, _elbow(geo, cs), cs[0], cs[1])
     th_t, cs_t = _follow(geo, d, status, th, cs)
     for i in range(6):
         th[i] = th_t[i]
@@ -471,15 +475,14 @@ def bryant_trig(phi, theta, psi):
 
 @inlined
 def _times_column(a, b, c, R0, j):
-    """The row (a, b, c) times column j of R0."""
-    return a * R0[0, j] + b * R0[1, j] + c * R0[2, j]
+    """The row (a, b, c) times column j of R0 (9 entries, row-major)."""
+    return a * R0[j] + b * R0[3 + j] + c * R0[6 + j]
 
 
 @inlined
-def _bryant_rotation(sc, k, R0):
-    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) of sample k (sines and cosines ``sc``, :func:`bryant_trig`) times R0,
-    as 9 entries row-major."""
-    sf, cf, st, ct, sp, cp = sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k]
+def _bryant_rotation(sf, cf, st, ct, sp, cp, R0):
+    """Rz(ψ)·Ry(θ)·Rx(φ) (eq. 3.3) from the sines and cosines of φ, θ, ψ (:func:`bryant_trig`) times R0,
+    both as 9 entries row-major."""
     m00, m01, m02 = cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf
     m10, m11, m12 = sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf
     m20, m21, m22 = -st, ct * sf, ct * cf
@@ -491,17 +494,20 @@ def _bryant_rotation(sc, k, R0):
 
 
 @compiled
-def _rotation_kernel(sc, R0):
-    """:func:`_bryant_rotation` of sample 0 as a (3, 3) array."""
-    return np.array(_bryant_rotation(sc, 0, R0)).reshape(3, 3)
+def _pose_rotation(phi, theta, psi):
+    """K_E's rotation (3, 3) at the cabin's Bryant angles (eq. 3.3 times K_E's start orientation)."""
+    R = _bryant_rotation(math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi),
+                         math.cos(psi), EE_START)
+    return np.array(R).reshape(3, 3)
 
 
 @compiled(fastmath=True)
-def _axes_kernel(dh, geo, R_fe, p_fe, poses, sc, q_start):
+def _axes_kernel(dh, geo, poses, sc, q_start):
     """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Qᵀ (6, n), status, reach);
     ``sc`` the sines and cosines of the pose angles (:func:`bryant_trig`).  The arithmetic of
     :func:`_inverse_into`, sample after sample, its state in registers (tuples) instead of arrays and
-    K_E's start orientation a compile-time constant."""
+    K_E's start orientation a compile-time constant; no array is handed to a helper inside the loop
+    (numba would reference-count it every sample)."""
     n = poses.shape[0]
     Qt = np.empty((6, n))
     status = np.empty(n, dtype=np.int64)
@@ -512,8 +518,8 @@ def _axes_kernel(dh, geo, R_fe, p_fe, poses, sc, q_start):
     th = (th0[0], th0[1], th0[2], th0[3], th0[4], th0[5])
     cs = (cs0[0], cs0[1], cs0[2], cs0[3], cs0[4], cs0[5], cs0[6], cs0[7], cs0[8], cs0[9], cs0[10], cs0[11])
     for k in range(n):
-        d, s, m = _directions(dh, geo, R_fe, p_fe, poses[k, 0], poses[k, 1], poses[k, 2],
-                              _bryant_rotation(sc, k, EE_START_ORIENTATION), elbow, cs[0], cs[1])
+        R = _bryant_rotation(sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k], EE_START)
+        d, s, m = _directions(geo, poses[k, 0], poses[k, 1], poses[k, 2], R, elbow, cs[0], cs[1])
         th, cs = _follow(geo, d, s, th, cs)
         status[k] = s & (WRIST_SINGULAR | OUT_OF_REACH)
         reach[k] = m
@@ -547,8 +553,7 @@ def ee_pose_to_matrix(pose6: Any) -> tuple[np.ndarray, np.ndarray]:
     = :data:`EE_START_ORIENTATION` (K_E is fixed in the cabin, K_S = K_0 at the start).
     """
     pose = np.asarray(pose6, dtype=float)
-    R = _rotation_kernel(bryant_trig(*(np.array([pose[j]]) for j in (3, 4, 5))), EE_START_ORIENTATION)
-    return pose[:3].copy(), R
+    return pose[:3].copy(), _pose_rotation(float(pose[3]), float(pose[4]), float(pose[5]))
 
 
 def inverse(robot: SerialRobot, p: Any, R: Any, q_prev: Any) -> tuple[np.ndarray, int]:
@@ -556,13 +561,13 @@ def inverse(robot: SerialRobot, p: Any, R: Any, q_prev: Any) -> tuple[np.ndarray
 
     Status: :data:`REACHABLE`, or the bits :data:`WRIST_SINGULAR` / :data:`OUT_OF_REACH`.
     """
-    dh, R_fe, p_fe = robot.arrays
+    dh = robot.arrays[0]
     q = np.empty(6)
     geo = robot.geometry
     p, R, q_prev = (np.ascontiguousarray(a, dtype=float) for a in (p, R, q_prev))
     th, cs = np.empty(6), np.empty(12)
     _state_from_axes(dh, geo, q_prev, th, cs)
-    status, _ = _inverse_into(dh, geo, R_fe, p_fe, p, R, th, cs)
+    status, _ = _inverse_into(geo, p, R, th, cs)
     _axes_from_state(dh, th, q)
     return q, int(status)
 
