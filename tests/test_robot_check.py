@@ -70,6 +70,40 @@ def test_hand_computed_axis_motion():
     assert fv["t_s"] == pytest.approx(t[k])
 
 
+@pytest.mark.parametrize(("axis", "column", "value", "limit"), [
+    (0, 6, -20.0, "range_min"), (0, 5, 25.0, "range_max"), (0, 7, 20.0, "speed"), (0, None, 10.0, "accel"),
+    (4, 6, 46.0, "range_min"),
+])
+def test_first_violation_is_the_earliest_sample_past_each_kind_of_limit(axis, column, value, limit):
+    """A1 swinging 30°·sin(0.8 t) (rate 24 deg/s, accel 19.2 deg/s²; A5 at 45.63°) past one tightened
+    limit: the check names that axis and limit at the first sample past it, computed here by hand."""
+    from mcas.plant.kinematics import EE_START_ORIENTATION, serial_robot_from_mapping, shipped_robot_block
+
+    block = {**shipped_robot_block(), "dh": [list(r) for r in shipped_robot_block()["dh"]]}
+    if column is None:
+        block["qdd_max"] = [value if j == axis else v for j, v in enumerate(block["qdd_max"])]
+    else:
+        block["dh"][axis][column] = value
+    robot = serial_robot_from_mapping(block)
+    t = np.arange(0, 10.0, 0.0125)
+    Q = np.tile(ROBOT.q_start, (t.size, 1))
+    Q[:, 0] = math.radians(30.0) * np.sin(0.8 * t)
+    P, Rs = forward_many(ROBOT, Q)
+    rel = Rs @ EE_START_ORIENTATION.T
+    poses = np.column_stack((P, np.arctan2(rel[:, 2, 1], rel[:, 2, 2]), -np.arcsin(rel[:, 2, 0]),
+                             np.arctan2(rel[:, 1, 0], rel[:, 0, 0])))
+    check = check_robot(robot, t, poses)
+    series = {"range_min": -degrees(check.Q[:, axis]), "range_max": degrees(check.Q[:, axis]),
+              "speed": np.abs(degrees(check.Qd[:, axis])),
+              "accel": np.abs(degrees(check.Qdd[:, axis]))}[limit]
+    bound = -value if limit == "range_min" else value
+    k = int(np.flatnonzero(series > bound)[0])
+    fv = check.first_violation()
+    assert not check.feasible and fv["axis"] == f"A{axis + 1}" and fv["limit"] == limit
+    assert fv["t_s"] == pytest.approx(t[k])
+    assert check_robot(ROBOT, t, poses).feasible      # the shipped limits pass the same swing
+
+
 @pytest.mark.parametrize("k", [0.4, 0.6])
 def test_shipped_default_presets_are_drivable(k):
     """Every MCA's default preset on the s-curve at k = 0.4 and 0.6: the robot can drive it."""

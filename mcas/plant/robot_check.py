@@ -15,6 +15,7 @@ in deg/s² (the ``_deg``, ``_deg_s``, ``_deg_s2`` keys), reach in m.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -41,8 +42,12 @@ CHECK_ASSUMPTIONS = (
 @compiled
 def _check_axes(Qt, h, q_min, q_max, qd_max, qdd_max, status):
     """Per-axis min, max, peak |rate|, peak |accel| (m, 4) of the axis histories Qt (m, n) and the
-    first violation (sample, axis, limit index into LIMITS; -1 when none): axis by axis on contiguous
-    rows, the first violation searched only when there is one (:func:`_first_violation`)."""
+    first violation (sample, axis, limit index into LIMITS; -1 when none).
+
+    Axis by axis on contiguous rows; the extremes skip NaN samples (as the limit comparisons do), so
+    an axis violates a limit somewhere exactly when its extreme does, and the first violation is
+    searched (:func:`_first_violation`) only then.
+    """
     m, n = Qt.shape
     stats = np.empty((m, 4))
     qd, qdd = np.empty(n), np.empty(n)
@@ -53,13 +58,14 @@ def _check_axes(Qt, h, q_min, q_max, qd_max, qdd_max, status):
         q = Qt[j]
         gradient_into(q, h, 2, qd)
         gradient_into(qd, h, 2, qdd)
-        lo, hi, rate, acc = q[0], q[0], 0.0, 0.0
+        lo, hi, rate, acc = math.inf, -math.inf, 0.0, 0.0
         for k in range(n):
-            lo, hi = min(lo, q[k]), max(hi, q[k])
-            rate, acc = max(rate, abs(qd[k])), max(acc, abs(qdd[k]))
-            bad |= ((q[k] < q_min[j]) | (q[k] > q_max[j]) | (abs(qd[k]) > qd_max[j])
-                    | (abs(qdd[k]) > qdd_max[j]))
+            lo = q[k] if q[k] < lo else lo
+            hi = q[k] if q[k] > hi else hi
+            rate = abs(qd[k]) if abs(qd[k]) > rate else rate
+            acc = abs(qdd[k]) if abs(qdd[k]) > acc else acc
         stats[j, 0], stats[j, 1], stats[j, 2], stats[j, 3] = lo, hi, rate, acc
+        bad |= lo < q_min[j] or hi > q_max[j] or rate > qd_max[j] or acc > qdd_max[j]
     first = _first_violation(Qt, h, q_min, q_max, qd_max, qdd_max, status) if bad else (-1, -1, -1)
     return stats, first
 
