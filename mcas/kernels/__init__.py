@@ -35,7 +35,9 @@ def compiled(fn: Callable | None = None, *, fastmath: bool = False) -> Callable:
 
 def inlined(fn: Callable) -> Callable:
     """:func:`compiled` for a small helper of compiled loops: inlined into its callers at numba's IR
-    level (``inline="always"``), so a per-sample call costs no call frame nor array reference counting."""
+    level (``inline="always"``), so a per-sample call costs no call frame.  An array handed to it is
+    still reference-counted at every call (an atomic increment and decrement each): helpers called per
+    sample take scalars and tuples (``mcas.plant.kinematics``: the IK's constants are a tuple)."""
     try:
         return numba.njit(cache=True, inline="always")(fn)
     except RuntimeError:
