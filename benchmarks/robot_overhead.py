@@ -7,7 +7,10 @@ an existing tree, ``--base-tree``), and fresh worker processes time the evaluati
 revision's code and with this tree's, alternating (``--rounds`` rounds of ``--repeat`` runs each,
 both trees every round, so the load of a shared machine hits both alike).  Prints JSON with, per MCA,
 the medians (ms, wall and process CPU time) of both trees, their ratio after/before (the done-when
-bound is 1.20) and, from this tree, the robot check alone (``check_robot`` of the ride's EE poses).
+bound is 1.20) and, from this tree alone: the robot check by itself (``check_robot`` of the ride's EE
+poses with the plant's sines and cosines, as the plant calls it) and the same evaluation with the
+check switched off (its result computed once and handed back), alternating with the real one, whose
+ratio on/off is what the check adds to this tree's evaluation.
 
     python benchmarks/robot_overhead.py --against 9d76a55 [--rounds 7] [--repeat 40] \
         [--out benchmarks/results/robot_overhead.json]
@@ -16,16 +19,17 @@ bound is 1.20) and, from this tree, the robot check alone (``check_robot`` of th
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
+
+from provenance import command_line, machine_info, utc_now, write_result
 
 MCAS = ("CLRN", "ZyRo")
 K = 0.4
@@ -48,33 +52,70 @@ def worker(names: list[str], repeat: int) -> dict[str, dict]:
                                 scale=K)
         params = preset_start_point(problem)
         ev = evaluate(problem, params)       # compile and cache the context
-        wall, cpu = [], []
-        for _ in range(repeat):
-            t0, c0 = time.perf_counter(), time.process_time()
-            evaluate(problem, params)
-            wall.append((time.perf_counter() - t0) * 1e3)
-            cpu.append((time.process_time() - c0) * 1e3)
+        wall, cpu = _timed(partial(evaluate, problem, params), repeat)
         entry = {"wall_ms": wall, "cpu_ms": cpu, "MF": ev.MF, "feasible": ev.feasible,
                  "drivable": getattr(ev, "drivable", None)}
         try:
-            from mcas.pipeline import simulate_ride
-            from mcas.plant.robot_check import check_robot
-            from mcas.tracks import get_track
+            from mcas.plant import robocoaster
+            from mcas.plant.kinematics import bryant_trig
         except ImportError:
             pass
         else:
-            motion = simulate_ride(spec, spec.preset("default"), get_track(TRACK), K)
-            robot = motion.plant.robot
-            check_robot(robot, motion.t, motion.ee_pose)
-            check = []
-            for _ in range(repeat):
-                t0 = time.perf_counter()
-                check_robot(robot, motion.t, motion.ee_pose)
-                check.append((time.perf_counter() - t0) * 1e3)
-            entry["check_ms"] = check
-            entry["samples"] = int(motion.t.size)
+            entry.update(_check_alone(robocoaster, bryant_trig, spec, repeat))
+            entry["on_cpu_ms"], entry["off_cpu_ms"] = _on_off(robocoaster, problem, params, repeat)
         out[name] = entry
     return out
+
+
+def _timed(call, repeat: int) -> tuple[list[float], list[float]]:
+    """Wall and process CPU times (ms) of ``repeat`` calls."""
+    wall, cpu = [], []
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        call()
+        wall.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
+    return wall, cpu
+
+
+def _check_alone(robocoaster, bryant_trig, spec, repeat: int) -> dict:
+    """The robot check of the default ride by itself, with the pose angles' sines and cosines given
+    (the plant computes them for its own rates and hands them over)."""
+    from mcas.pipeline import simulate_ride
+    from mcas.tracks import get_track
+
+    motion = simulate_ride(spec, spec.preset("default"), get_track(TRACK), K)
+    poses = motion.ee_pose
+    trig = bryant_trig(*(poses[:, j].copy() for j in (3, 4, 5)))
+    robot = motion.plant.robot
+    _, cpu = _timed(lambda: robocoaster.check_robot(robot, motion.t, poses, True, trig), repeat)
+    return {"check_ms": cpu, "samples": int(motion.t.size)}
+
+
+def _on_off(robocoaster, problem, params, repeat: int) -> tuple[list[float], list[float]]:
+    """CPU times (ms) of this tree's evaluation with the robot check and with it switched off (the
+    plant's ``check_robot`` answering with the result it computed once), alternating call by call."""
+    from tuner.cost import evaluate
+
+    real = robocoaster.check_robot
+    saved: dict = {}
+
+    def once(*args, **kwargs):
+        if "check" not in saved:
+            saved["check"] = real(*args, **kwargs)
+        return saved["check"]
+
+    on, off = [], []
+    try:
+        for _ in range(repeat):
+            for check, times in ((real, on), (once, off)):
+                robocoaster.check_robot = check
+                c0 = time.process_time()
+                evaluate(problem, params)
+                times.append((time.process_time() - c0) * 1e3)
+    finally:
+        robocoaster.check_robot = real
+    return on, off
 
 
 def _run_worker(tree: Path, names: list[str], repeat: int) -> dict[str, dict]:
@@ -85,15 +126,6 @@ def _run_worker(tree: Path, names: list[str], repeat: int) -> dict[str, dict]:
     if res.returncode != 0:
         raise SystemExit(f"worker in {tree} failed:\n{res.stderr}")
     return json.loads(res.stdout)
-
-
-def _machine() -> dict:
-    model = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                  if line.startswith("model name")), platform.processor())
-    return {"nproc": os.cpu_count(), "cpu": model, "loadavg_start": os.getloadavg(),
-            "python": platform.python_version(),
-            "note": "shared, oversubscribed box (several sessions at once): absolute times are inflated, "
-                    "the side-by-side ratio is the figure"}
 
 
 def against(rev: str, base_tree: str | None, rounds: int, repeat: int) -> dict:
@@ -113,7 +145,8 @@ def against(rev: str, base_tree: str | None, rounds: int, repeat: int) -> dict:
             for label, tree in (("before", base), ("after", here)):
                 res = _run_worker(tree, list(MCAS), repeat)
                 for name, entry in res.items():
-                    acc = runs[label].setdefault(name, {"wall_ms": [], "cpu_ms": [], "check_ms": []})
+                    acc = runs[label].setdefault(name, {"wall_ms": [], "cpu_ms": [], "check_ms": [],
+                                                        "on_cpu_ms": [], "off_cpu_ms": []})
                     for key in acc:
                         acc[key] += entry.get(key, [])
                     meta[label][name] = {k: entry.get(k) for k in ("MF", "feasible", "drivable", "samples")}
@@ -126,12 +159,15 @@ def against(rev: str, base_tree: str | None, rounds: int, repeat: int) -> dict:
         b, a = runs["before"][name], runs["after"][name]
         med = {f"{label}_{key}": statistics.median(r[key]) for label, r in (("before", b), ("after", a))
                for key in ("wall_ms", "cpu_ms")}
+        on, off = statistics.median(a["on_cpu_ms"]), statistics.median(a["off_cpu_ms"])
         result[name] = {**{k: round(v, 4) for k, v in med.items()},
                         "ratio_wall": round(med["after_wall_ms"] / med["before_wall_ms"], 4),
                         "ratio_cpu": round(med["after_cpu_ms"] / med["before_cpu_ms"], 4),
                         "check_ms": round(statistics.median(a["check_ms"]), 4),
                         "check_share_of_after_cpu": round(statistics.median(a["check_ms"])
                                                           / med["after_cpu_ms"], 4),
+                        "check_on_cpu_ms": round(on, 4), "check_off_cpu_ms": round(off, 4),
+                        "ratio_check_on_off": round(on / off, 4),
                         "runs_per_tree": len(a["wall_ms"]),
                         "MF_before": meta["before"][name]["MF"], "MF_after": meta["after"][name]["MF"],
                         "drivable": meta["after"][name]["drivable"],
@@ -147,24 +183,22 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--repeat", type=int, default=40)
     ap.add_argument("--out", help="also write the JSON here")
+    ap.add_argument("--note", default="shared box: absolute times are inflated, the side-by-side ratio is "
+                    "the figure", help="how busy the box was (goes into machine.note)")
     args = ap.parse_args()
     if args.worker:
         print(json.dumps(worker(args.worker.split(","), args.repeat)))
         return
-    started = dt.datetime.now(dt.UTC).isoformat(timespec="seconds")
-    machine = _machine()
+    started = utc_now()
+    machine = machine_info(args.note, loadavg_start=os.getloadavg())
     result = against(args.against, args.base_tree, args.rounds, args.repeat)
     machine["loadavg_end"] = os.getloadavg()
-    payload = {"benchmark": "robot_overhead", "date": started,
-               "command": "python benchmarks/robot_overhead.py " + " ".join(sys.argv[1:]),
+    payload = {"benchmark": "robot_overhead", "date": started, "command": command_line(),
                "against": args.against,
                "what": f"tuner.cost.evaluate of the default preset, {TRACK}, k = {K}",
                "bound": "ratio <= 1.20 (issue: the robot check adds at most 20 %)",
                "machine": machine, "mcas": result}
-    text = json.dumps(payload, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    write_result(payload, args.out)
 
 
 if __name__ == "__main__":
