@@ -24,7 +24,7 @@ from live.safety import AxisLimits, Ramp, guard
 from mcas.errors import FieldError
 from mcas.motion import Target, scale
 from mcas.pipeline import simulate_ride
-from mcas.plant.kinematics import ee_pose_to_matrix, inverse, robot_from_profile
+from mcas.plant.kinematics import inverse_pose_into, robot_from_profile
 from mcas.plant.profile import PlantProfile
 from mcas.plant.rsi_export import resample_axes
 
@@ -162,11 +162,10 @@ class RidePlan:
         else:
             x_lo = src.time(self._k_hi - 1)
             pose[:] = (self._pose_hi - self._pose_lo) / (x_hi - x_lo) * (t_j - x_lo) + self._pose_lo
-        p, R = ee_pose_to_matrix(pose)
-        q, status = inverse(self.robot, p, R, self._q_prev_rad)
+        q = self._q_prev_rad
+        status = inverse_pose_into(self.robot, pose, q, q)
         if status:
-            self.event("ik", j=j, status=int(status))
-        self._q_prev_rad = q
+            self.event("ik", j=j, status=status)
         np.rad2deg(q, out=out)
         return True
 

@@ -234,7 +234,7 @@ def _near(x, ref):
 
 @compiled
 def _geometry(dh, R_fe, p_fe, q_start):
-    """Per-robot constants of the inverse (see ``_inverse_into``): sin/cos of every α (0-11),
+    """Per-robot constants of the inverse (see ``_directions``): sin/cos of every α (0-11),
     L = |(a3, d4·sin α3)| (12), β = atan2(d4·sin α3, a3) (13), the arm's stretch and fold (14, 15),
     cos/sin β (16, 17), the elbow branch of ``q_start`` (18: sign of γ = θ3 − β, −1 or +1), 1 when K_E
     is the flange frame (no flange→EE transform to apply) else 0 (19), a1, d1, a2, d6 (20-23), the
@@ -427,37 +427,46 @@ def _elbow(geo, cs):
 
 
 @inlined
-def _inverse_into(geo, p, R, th, cs):
-    """Closed-form IK of the spherical-wrist chain for EE position p and K_E rotation R (3, 3).
+def _state(dh, geo, q):
+    """The IK's state at axis values q: the DH joint angles θ and their cos/sin (for A3 those of
+    γ = θ3 − β), as tuples."""
+    th = (dh[0, 3] + dh[0, 4] * q[0], dh[1, 3] + dh[1, 4] * q[1], dh[2, 3] + dh[2, 4] * q[2],
+          dh[3, 3] + dh[3, 4] * q[3], dh[4, 3] + dh[4, 4] * q[4], dh[5, 3] + dh[5, 4] * q[5])
+    g = th[2] - geo[13]
+    cs = (math.cos(th[0]), math.sin(th[0]), math.cos(th[1]), math.sin(th[1]), math.cos(g), math.sin(g),
+          math.cos(th[3]), math.sin(th[3]), math.cos(th[4]), math.sin(th[4]),
+          math.cos(th[5]), math.sin(th[5]))
+    return th, cs
 
-    ``th`` holds the DH joint angles θ1..θ6 of the previous sample and ``cs`` their cos/sin; both are
-    updated in place to the solution on the branch nearest the previous one (:func:`_directions`
-    then :func:`_follow`).  Returns (status bits, reach margin of the wrist centre in m, < 0 out of
-    reach).  Scalar arithmetic only (no allocation): the live ride calls it every RSI cycle.
+
+@inlined
+def _solve_sample(dh, geo, p0, p1, p2, R, q_prev, q_out):
+    """Closed-form IK of the spherical-wrist chain for EE position (p0, p1, p2) and K_E rotation ``R``
+    (9 entries row-major): axis values (rad) into ``q_out`` on the branch nearest ``q_prev`` (may be
+    the same array); returns the status bits.  Nothing allocated: the live ride calls it every RSI cycle.
     """
-    Rt = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2])
-    d, status, reach = _directions(geo, p[0], p[1], p[2], Rt, _elbow(geo, cs), cs[0], cs[1])
-    th_t, cs_t = _follow(geo, d, status, th, cs)
-    for i in range(6):
-        th[i] = th_t[i]
-    for i in range(12):
-        cs[i] = cs_t[i]
-    return status & (WRIST_SINGULAR | OUT_OF_REACH), reach
-
-
-@inlined
-def _state_from_axes(dh, geo, q, th, cs):
-    """DH joint angles θ of axis values q and their cos/sin (γ = θ3 − β for A3) into ``th``, ``cs``."""
-    for i in range(6):
-        th[i] = dh[i, 3] + dh[i, 4] * q[i]
-        a = th[i] - geo[13] if i == 2 else th[i]
-        cs[2 * i], cs[2 * i + 1] = math.cos(a), math.sin(a)
-
-
-@inlined
-def _axes_from_state(dh, th, q_out):
+    th, cs = _state(dh, geo, q_prev)
+    d, status, _ = _directions(geo, p0, p1, p2, R, _elbow(geo, cs), cs[0], cs[1])
+    th, cs = _follow(geo, d, status, th, cs)
     for i in range(6):
         q_out[i] = (th[i] - dh[i, 3]) * dh[i, 4]
+    return status & (WRIST_SINGULAR | OUT_OF_REACH)
+
+
+@compiled(fastmath=True)
+def _inverse_kernel(dh, geo, p, R, q_prev, q_out):
+    """:func:`_solve_sample` of a position (3,) and rotation (3, 3)."""
+    Rt = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2])
+    return _solve_sample(dh, geo, p[0], p[1], p[2], Rt, q_prev, q_out)
+
+
+@compiled(fastmath=True)
+def _pose_inverse_kernel(dh, geo, pose, q_prev, q_out):
+    """:func:`_solve_sample` of a plant EE pose row [x_E, y_E, z_E, φ, θ, ψ] (eq. 3.3 times K_E's start
+    orientation)."""
+    R = _bryant_rotation(math.sin(pose[3]), math.cos(pose[3]), math.sin(pose[4]), math.cos(pose[4]),
+                         math.sin(pose[5]), math.cos(pose[5]), EE_START)
+    return _solve_sample(dh, geo, pose[0], pose[1], pose[2], R, q_prev, q_out)
 
 
 @compiled
@@ -505,18 +514,15 @@ def _pose_rotation(phi, theta, psi):
 def _axes_kernel(dh, geo, poses, sc, q_start):
     """The axes of a whole EE pose history (n, 6) followed from ``q_start``: (Qᵀ (6, n), status, reach);
     ``sc`` the sines and cosines of the pose angles (:func:`bryant_trig`).  The arithmetic of
-    :func:`_inverse_into`, sample after sample, its state in registers (tuples) instead of arrays and
+    :func:`_solve_sample`, sample after sample, its state in registers (tuples) instead of arrays and
     K_E's start orientation a compile-time constant; no array is handed to a helper inside the loop
     (numba would reference-count it every sample)."""
     n = poses.shape[0]
     Qt = np.empty((6, n))
     status = np.empty(n, dtype=np.int64)
     reach = np.empty(n)
-    th0, cs0 = np.empty(6), np.empty(12)
-    _state_from_axes(dh, geo, q_start, th0, cs0)
-    elbow = _elbow(geo, cs0)    # the elbow branch never changes along a ride (sin γ keeps its sign)
-    th = (th0[0], th0[1], th0[2], th0[3], th0[4], th0[5])
-    cs = (cs0[0], cs0[1], cs0[2], cs0[3], cs0[4], cs0[5], cs0[6], cs0[7], cs0[8], cs0[9], cs0[10], cs0[11])
+    th, cs = _state(dh, geo, q_start)
+    elbow = _elbow(geo, cs)    # the elbow branch never changes along a ride (sin γ keeps its sign)
     for k in range(n):
         R = _bryant_rotation(sc[0, k], sc[1, k], sc[2, k], sc[3, k], sc[4, k], sc[5, k], EE_START)
         d, s, m = _directions(geo, poses[k, 0], poses[k, 1], poses[k, 2], R, elbow, cs[0], cs[1])
@@ -561,15 +567,15 @@ def inverse(robot: SerialRobot, p: Any, R: Any, q_prev: Any) -> tuple[np.ndarray
 
     Status: :data:`REACHABLE`, or the bits :data:`WRIST_SINGULAR` / :data:`OUT_OF_REACH`.
     """
-    dh = robot.arrays[0]
     q = np.empty(6)
-    geo = robot.geometry
     p, R, q_prev = (np.ascontiguousarray(a, dtype=float) for a in (p, R, q_prev))
-    th, cs = np.empty(6), np.empty(12)
-    _state_from_axes(dh, geo, q_prev, th, cs)
-    status, _ = _inverse_into(geo, p, R, th, cs)
-    _axes_from_state(dh, th, q)
-    return q, int(status)
+    return q, int(_inverse_kernel(robot.arrays[0], robot.geometry, p, R, q_prev, q))
+
+
+def inverse_pose_into(robot: SerialRobot, pose: np.ndarray, q_prev: np.ndarray, q_out: np.ndarray) -> int:
+    """:func:`inverse` of a plant EE pose row (6,) into ``q_out`` (rad; may be ``q_prev`` itself), the
+    status returned: no array allocated, for a real-time loop (the live ride, every RSI cycle)."""
+    return int(_pose_inverse_kernel(robot.arrays[0], robot.geometry, pose, q_prev, q_out))
 
 
 def axes_from_poses(robot: SerialRobot, poses: Any) -> tuple[np.ndarray, np.ndarray]:
