@@ -22,6 +22,7 @@ from mcas.plant.kinematics import (
     forward,
     forward_many,
     inverse,
+    inverse_pose_into,
     kr500_1,
     radians,
 )
@@ -191,6 +192,21 @@ def test_a_tool_offset_and_rotation_round_trip_through_the_whole_ride_and_the_pe
         q_prev, st = inverse(tool, P[k], Rs[k], q_prev if k == 0 else Q_ride[k - 5])
         assert st == REACHABLE
         np.testing.assert_allclose(q_prev, Q_ride[k], atol=1e-9)
+
+
+def test_inverse_of_a_pose_row_in_place_follows_the_ride_like_the_whole_ride_solve():
+    """The live ride's IK (a pose row into the previous axes' own buffer) is the ride's, sample by sample."""
+    poses = _ride_poses("s-curve", "CLRN", 1.0)
+    Q, status = axes_from_poses(ROBOT, poses)
+    q = np.array(ROBOT.q_start)
+    for k in range(poses.shape[0]):
+        prev, buffer = q.copy(), q
+        st = inverse_pose_into(ROBOT, poses[k], q, q)
+        assert q is buffer and st == status[k]
+        np.testing.assert_allclose(q, Q[k], atol=1e-9)
+        q_ref, st_ref = inverse(ROBOT, *ee_pose_to_matrix(poses[k]), prev)
+        assert st_ref == st
+        np.testing.assert_allclose(q, q_ref, atol=1e-12)
 
 
 def test_profile_robot_block_overrides_and_errors():
