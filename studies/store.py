@@ -12,8 +12,9 @@
   ``PRAGMA quick_check``), and a write in a transaction it rolls back (a read-only or immutable
   file, a read-only PostgreSQL, fails it).
 * A SQLite error that says the file itself is damaged, unreadable or read-only (corrupt, not a
-  database, I/O error, read-only: :func:`reopens`) drops every pooled connection, so the next
-  request opens the file afresh: a file put back (or made writable again) is used at once.
+  database, I/O error, read-only: :func:`reopens`) closes the failed statement's cursor and drops
+  every pooled connection, so the next request opens the file afresh and nothing opened before
+  lingers: a file put back (or made writable again) is used at once.
 * The schema is created and upgraded by Alembic (own version table
   ``mcatune_alembic_version``) on first use.
 * A batch of trials, the optimiser checkpoint and the study's progress are
@@ -26,11 +27,12 @@ from __future__ import annotations
 
 import datetime as dt
 import os
+import sqlite3
 import time
 import urllib.parse
 import uuid
 from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -132,6 +134,18 @@ def reopens(err: BaseException) -> bool:
     return isinstance(code, int) and (code & 0xFF) in SQLITE_REOPEN_CODES
 
 
+def _close_cursor(context) -> None:
+    """Close the cursor of a failed statement (SQLAlchemy leaves a disconnect's cursor open).  An open
+    cursor keeps its statement, and a statement keeps its closed SQLite connection open (a zombie) until
+    the garbage collector frees the exception's traceback: the connection's file, and the shared-memory
+    index every connection of the process shares — read-only when it was opened while the file was —
+    would stay open, and a file made writable again would keep failing writes ("readonly database")."""
+    cursor = getattr(context, "cursor", None)  # the execution context's (SQLAlchemy 2.1 leaves
+    if cursor is not None:                      # ExceptionContext.cursor unset); None for a commit
+        with suppress(sqlite3.Error):  # a cursor that will not close is left to its connection's close
+            cursor.close()
+
+
 def display_url(url: str) -> str:
     """The URL with its password masked, for messages and logs."""
     try:
@@ -208,6 +222,7 @@ def make_engine(url: str, busy_timeout_s: float = SQLITE_BUSY_TIMEOUT_S) -> Engi
         @event.listens_for(engine, "handle_error")
         def _reopen_on_file_errors(ctx):  # pragma: no cover - via engine use
             if reopens(ctx.original_exception):
+                _close_cursor(ctx.execution_context)
                 ctx.is_disconnect = True  # this connection and the rest of the pool are discarded
                 ctx.invalidate_pool_on_disconnect = True
 
@@ -297,7 +312,6 @@ class Store:
                     conn.execute(update(VERSION_TABLE).values(version_num=VERSION_TABLE.c.version_num))
                     tx.rollback()
         except exc.DBAPIError as err:
-            self.engine.dispose()  # a connection opened while the file was read-only stays so: open afresh
             reason = (str(err.orig or err).strip().splitlines() or [type(err).__name__])[0]
             raise StoreUnavailable(f"reads work but writes fail: {reason}") from err
 

@@ -7,12 +7,14 @@ request loop is bounded.
 
 from __future__ import annotations
 
+import gc
 import math
 import os
 import socket
 import sqlite3
 import stat
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -578,8 +580,41 @@ def test_health_proves_it_can_write_an_immutable_database_is_degraded(procs, tmp
     assert write.status_code == 503, write.text
     assert health.status_code == 503 and health.json()["status"] == "degraded", health.text
     assert "writes fail" in health.json()["database"], health.text
-    # Not asserted: that the server is healthy again once the file is writable. On the merged tree
-    # it stays "degraded: attempt to write a readonly database" until restarted (a known gap).
+    healed = _first(base, "/api/health", 200)  # writable again: healthy without a restart
+    assert healed.status_code == 200 and healed.json()["status"] == "ok", healed.text
+    assert httpx.post(f"{base}/api/studies", json=body(seed=3), headers=AUTH, timeout=10).status_code == 202
+
+
+HOLDER = ("import sqlite3, sys; c = sqlite3.connect(sys.argv[1]); c.execute('SELECT count(*) FROM study')"
+          ".fetchall(); print('open', flush=True); sys.stdin.read()")
+"""Another process with the database open (its WAL and shared-memory index stay in place)."""
+
+
+def test_a_connection_that_failed_on_an_immutable_file_lets_go_of_it_at_once(tmp_path):
+    """The failed statement's cursor is closed with its connection: with the garbage collector off,
+    nothing opened while the file was immutable (its read-only shared-memory index, which every later
+    connection of the process would share) outlives the failure."""
+    path = tmp_path / "api.db"
+    store = Store(f"sqlite:///{path}")
+    store.close()
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(path)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    files = []
+    gc.disable()
+    try:
+        assert holder.stdout.readline() == "open\n"
+        files = sorted(tmp_path.glob("api.db*"))  # the file, its WAL and shared-memory index
+        if not _immutable(files, True):
+            pytest.skip("chattr +i is not available here (needs root and a file system with the flag)")
+        with pytest.raises(StoreError, match="writes fail: attempt to write a readonly database"):
+            store.check()  # opened read-only: the file is immutable
+        _immutable(files, False)
+        store.check()
+    finally:
+        gc.enable()
+        _immutable(files, False)
+        holder.communicate("", timeout=10)
+        store.close()
 
 
 def test_an_idempotency_key_reused_with_a_different_body_is_a_409(client):
