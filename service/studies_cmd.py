@@ -324,15 +324,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     import uuid
 
     from mcas.registry import get_mca, mca_names
-    from service.simulation import check_scale
+    from studies.config import SweepCells
 
-    mcas = mca_names() if args.mcas.lower() == "all" else [get_mca(m).name for m in args.mcas.split(",")]
     try:
-        scales = [check_scale(float(s)) for s in args.scales.split(",") if s.strip()]
-    except (ValueError, McatuneError) as exc:
+        scales = [float(s) for s in args.scales.split(",") if s.strip()]
+    except ValueError as exc:
         raise InputError(f"--scales: {exc}") from None
     if not scales:
         raise InputError("--scales: give at least one scale factor")
+    cells = SweepCells.parse(args.mcas.split(","), scales)  # each MCA and scale once, as over the API
+    mcas = mca_names() if args.mcas.lower() == "all" else [get_mca(m).name for m in cells.mcas]
+    scales = cells.scales
     sweep_id = str(uuid.uuid4())
     configs = [_config_from_args(args, m, k, sweep_id) for m in mcas for k in scales]  # all validated first
     store = _store(args)

@@ -18,10 +18,18 @@ data). :meth:`Study.stored` reads a stored record: migrated (:func:`migrate`), n
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    ValidationInfo,
+)
 from pydantic_core import PydanticCustomError
 
 from mcas.algorithms.base import make_params
@@ -158,6 +166,43 @@ class StudyCell(RideSetFields):
     params: HeldParams = {}
     name: Label = ""
     scales: RideScales = []
+
+
+def _listed_once(key: Callable[[Any], Any]) -> AfterValidator:
+    """A list's check that each entry (compared by ``key``) comes once: a repeat is a FieldError on its
+    index (``mcas.1``), like a ride listed twice in ``tracks``."""
+    def check(values: list, info: ValidationInfo) -> list:
+        keys = [key(v) for v in values]
+        for i, k in enumerate(keys):
+            if k in keys[:i]:
+                raise FieldError(f"{info.field_name}.{i}", f"{values[i]!r} is listed twice")
+        return values
+
+    return AfterValidator(check)
+
+
+SweepMcas = Annotated[list[Name], Field(min_length=1, description='MCA names, each once (case-insensitive), '
+                                                                  'or ["all"]'), _listed_once(str.lower)]
+SweepScales = Annotated[list[Scale], Field(min_length=1, description="outer scale factors k, each once"),
+                        _listed_once(float)]
+
+
+class SweepCells(BaseModel):
+    """The cells of a sweep, MCAs × outer scales (the Tab. 5.11 grid), as every face takes them (the API's
+    sweep body, the CLI's ``--mcas`` and ``--scales``)."""
+
+    model_config = ConfigDict(strict=True, frozen=True, extra="forbid")
+
+    mcas: SweepMcas
+    scales: SweepScales
+
+    @classmethod
+    def parse(cls, mcas: list[str], scales: list[float]) -> SweepCells:
+        try:
+            return cls(mcas=mcas, scales=scales)
+        except ValidationError as exc:
+            errors = field_errors(exc)
+            raise StudyConfigError(errors[0].field, errors[0].message, errors) from None
 
 
 SCHEMA_VERSION = 1

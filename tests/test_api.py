@@ -478,7 +478,8 @@ def test_sweep_bad_cell_names_its_index_and_writes_nothing(client):
     r = client.post("/api/sweeps", json={"mcas": ["ZyRo", "Nope"], "scales": [0.4], "budget": 3},
                     headers=AUTH)
     assert r.status_code == 422 and r.json()["message"].startswith("mcas.1:")
-    r = client.post("/api/sweeps", json={"mcas": ["all"], "scales": [0.4] * 8, "budget": 3}, headers=AUTH)
+    eight = [0.1 * i for i in range(1, 9)]  # x 12 MCAs: over max_sweep_cells
+    r = client.post("/api/sweeps", json={"mcas": ["all"], "scales": eight, "budget": 3}, headers=AUTH)
     assert r.status_code == 422 and r.json()["message"].startswith(("mcas", "body.mcas", "body.scales"))
     assert client.get("/api/studies").json()["total"] == 0
 

@@ -142,6 +142,16 @@ def test_a_sweep_on_another_track_tables_its_own_cells(tmp_path, capsys):
     assert table["track"] == "slalom" and table["cells"]["CLRN"]["0.50"]["MF"] is not None
 
 
+@pytest.mark.parametrize("mcas, scales, message", [("ZyRo,zyro", "0.4", "mcas.1: 'zyro' is listed twice"),
+                                                    ("ZyRo", "0.4,0.4", "scales.1: 0.4 is listed twice")])
+def test_a_sweep_refuses_an_mca_or_scale_listed_twice_like_the_api(tmp_path, capsys, mcas, scales, message):
+    db = tmp_path / "s.db"
+    assert main(["sweep", "--mcas", mcas, "--scales", scales, "--budget", "2", "--db", f"sqlite:///{db}"]) \
+        == 2
+    assert capsys.readouterr().err.strip() == f"mcatune: error: {message}"
+    assert not db.exists()  # refused before any study is stored
+
+
 def test_a_ride_set_sweep_and_tune_scales_from_the_cli(tmp_path, capsys):
     db = f"sqlite:///{tmp_path / 'r.db'}"
     run = ["--backend", "sequential", "--no-progress", "--json", "--db", db]

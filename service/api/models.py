@@ -20,7 +20,19 @@ from pydantic_core import PydanticCustomError
 
 from mcas.tracks import track_names
 from service.api.settings import ApiSettings
-from studies.config import MAX_RIDES, FiniteFloat, Name, RideSetFields, Scale, StudyCell, Text, TrackCSV
+from studies.config import (
+    MAX_RIDES,
+    FiniteFloat,
+    Name,
+    RideSetFields,
+    Scale,
+    StudyCell,
+    SweepCells,
+    SweepMcas,
+    SweepScales,
+    Text,
+    TrackCSV,
+)
 from studies.trials import RideResult, StoredTrial
 
 StudyStatus = Literal["queued", "running", "done", "failed", "cancelled"]
@@ -106,13 +118,12 @@ def build_models(settings: ApiSettings) -> ApiModels:
     class StudyRequest(ApiStudy, StudyCell):
         """``POST /api/studies``: one tuning study, queued for a worker."""
 
-    class SweepRequest(ApiStudy, RideSetFields):
+    class SweepRequest(ApiStudy, RideSetFields, SweepCells):
         """``POST /api/sweeps``: MCAs × scale factors, one queued study per cell (Tab. 5.11 grid), on a
         track or a ride set (``tracks``)."""
 
-        mcas: Annotated[list[Name], Field(min_length=1, max_length=settings.max_sweep_cells,
-                                          description='MCA names, or ["all"]')]
-        scales: Annotated[list[Scale], Field(min_length=1, max_length=settings.max_sweep_cells)]
+        mcas: Annotated[SweepMcas, Field(max_length=settings.max_sweep_cells)]
+        scales: Annotated[SweepScales, Field(max_length=settings.max_sweep_cells)]
 
     return ApiModels(StudyRequest=StudyRequest, SweepRequest=SweepRequest)
 

@@ -101,14 +101,6 @@ def config_from_body(body, cell: dict[str, Any], track: dict[str, Any]) -> Study
                                      **track})
 
 
-def refuse_repeats(field: str, keys: list, values: list) -> None:
-    """422 on ``field.<i>`` for the first value whose key came before (a sweep cell twice, like a
-    ride listed twice in ``tracks``)."""
-    for i, key in enumerate(keys):
-        if key in keys[:i]:
-            raise InputProblem(f"{field}.{i}", f"{values[i]!r} is listed twice")
-
-
 def body_hash(body) -> str:
     """SHA-256 of a request body as canonical JSON (sorted keys, defaults filled in): the same
     request in another key order or spacing hashes the same."""
@@ -164,8 +156,6 @@ def write_router(models: ApiModels) -> APIRouter:
             raise InputProblem("mcas", f"{len(names)} MCAs x {len(body.scales)} scales = "
                                        f"{len(names) * len(body.scales)} studies exceed the limit of "
                                        f"{settings.max_sweep_cells}")
-        refuse_repeats("mcas", [m.lower() for m in names], names)  # MCA names are case-insensitive
-        refuse_repeats("scales", body.scales, body.scales)
         sweep_id, track = str(uuid.uuid4()), track_fields(body, settings)
         configs = []
         for i, m in enumerate(names):
