@@ -18,6 +18,10 @@ from dataclasses import dataclass
 
 from mcas.errors import FieldError
 
+CYCLES_S = (0.004, 0.012)
+"""The controller's RSI cycles (s): 4 ms (KR C4) and 12 ms (KR C2).  A ride runs at one, an RSI export is
+resampled to one (mcatune decision: any other value is refused rather than resampled to a rate no
+controller reads)."""
 AXES = ("A1", "A2", "A3", "A4", "A5", "A6")
 CARTESIAN = ("X", "Y", "Z", "A", "B", "C")
 AK_DECIMALS = 10
@@ -29,6 +33,13 @@ _SEN = f'<Sen Type="ImFree"><AK {_AXES_FMT} /><IPOC>%d</IPOC></Sen>'
 _ROB = ('<Rob TYPE="KUKA"><RIst X="0.0" Y="0.0" Z="0.0" A="0.0" B="0.0" C="0.0" />'
         '<RSol X="0.0" Y="0.0" Z="0.0" A="0.0" B="0.0" C="0.0" />'
         f'<AIPos {_AXES_FMT} /><ASPos {_AXES_FMT} /><Delay D="%d" /><IPOC>%d</IPOC></Rob>')
+
+
+def check_cycle(value: float, field: str) -> float:
+    """``value`` (s) when it is one of :data:`CYCLES_S`; a FieldError on ``field`` otherwise."""
+    if not any(abs(value - c) < 1e-12 for c in CYCLES_S):
+        raise FieldError(field, f"the KUKA RSI cycle is 0.004 or 0.012 s, got {value:g}")
+    return float(value)
 
 
 class RsiMessageError(FieldError):

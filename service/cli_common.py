@@ -6,6 +6,7 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+from live.rsi import CYCLES_S, check_cycle
 from mcas.errors import McatuneError
 from service.encoding import dump_json
 
@@ -21,22 +22,15 @@ kinematics, which only a robot check runs): when they are not cached, this is th
 install (or since the cache was cleared)."""
 
 
-RSI_CYCLES = (0.004, 0.012)
-"""The KUKA RSI cycles (s) an export may be resampled to: the 4 ms and 12 ms interpolation cycles of the
-robot controller (mcatune decision: other values are refused rather than resampled to a rate no
-controller reads)."""
-
-
 def rsi_cycle(value: float | None, needs: str, given_with: str | None) -> float:
-    """The ``--rsi-cycle`` in s: 0.004 or 0.012 (:data:`RSI_CYCLES`, default 0.012); an error naming it
-    when it is neither, or when it is given without the option ``needs`` (its file, ``given_with``)."""
+    """The ``--rsi-cycle`` in s: 0.004 or 0.012 (:data:`live.rsi.CYCLES_S`, default 0.012); an error
+    naming it when it is neither, or when it is given without the option ``needs`` (its file,
+    ``given_with``)."""
     if value is None:
-        return RSI_CYCLES[1]
+        return CYCLES_S[1]
     if given_with is None:
         raise InputError(f"--rsi-cycle: only applies with {needs} (the RSI file it resamples)")
-    if not any(abs(value - c) < 1e-12 for c in RSI_CYCLES):
-        raise InputError(f"--rsi-cycle: the KUKA RSI cycle is 0.004 or 0.012 s, got {value:g}")
-    return float(value)
+    return check_cycle(value, "--rsi-cycle")
 
 
 def announce_compile() -> bool:

@@ -9,17 +9,18 @@ import socket
 import sys
 from pathlib import Path
 
+from live.rsi import check_cycle
+from mcas.errors import FieldError
 from service.cli_common import InputError, dump_json
 
 DEFAULT_RSI_PORT = 49152
-CYCLES = (0.004, 0.012)
 
 
 def _cycle(value: str) -> float:
-    c = float(value)
-    if c not in CYCLES:
-        raise argparse.ArgumentTypeError(f"the RSI cycle is 0.004 (KR C4) or 0.012 (KR C2) s, got {value}")
-    return c
+    try:
+        return check_cycle(float(value), "--cycle")
+    except FieldError as exc:
+        raise argparse.ArgumentTypeError(exc.message) from None
 
 
 def _store(args: argparse.Namespace):

@@ -289,8 +289,10 @@ def test_rsi_csv_download_is_the_resampled_best_ride(client_and_study):
     assert t.size == 3719 and np.allclose(np.diff(t), 0.012)
     r4 = client.get(f"/api/dashboard/studies/{sid}/best/rsi.csv?cycle=0.004")
     assert len(r4.text.splitlines()) - 1 == 11157  # floor(44.625 / 0.004) + 1
-    bad = client.get(f"/api/dashboard/studies/{sid}/best/rsi.csv?cycle=0")
-    assert bad.status_code == 422 and "cycle" in bad.json()["message"]
+    for cycle in ("0", "0.01", "1"):  # the controller's cycles only (live.rsi.CYCLES_S)
+        bad = client.get(f"/api/dashboard/studies/{sid}/best/rsi.csv?cycle={cycle}")
+        message = f"cycle: the KUKA RSI cycle is 0.004 or 0.012 s, got {cycle}"
+        assert bad.status_code == 422 and bad.json()["message"] == message, bad.text
 
 
 def test_endpoints_name_what_is_missing(client_and_study):

@@ -22,14 +22,15 @@ from fastapi import APIRouter, Depends, HTTPException, Query, Request
 from fastapi import Path as PathParam
 from fastapi.responses import Response
 
+from live.rsi import check_cycle
 from service.api.deps import get_store
 from service.dashboard.models import Convergence, Meta, Parameters, RidePanels, TrackPanels
 from service.dashboard.settings import DashboardSettings
 from studies.config import Text
 from studies.store import Store, StoreError
 
-Cycle = Annotated[float | None, Query(gt=0, le=1, allow_inf_nan=False,
-                                      description="RSI cycle in s (default: the plant's rsi_cycle)")]
+Cycle = Annotated[float | None, Query(allow_inf_nan=False, description="RSI cycle in s, 0.004 or 0.012 (the "
+                                      "controller's, live.rsi.CYCLES_S; default: the plant's rsi_cycle)")]
 NOT_FOUND = {404: {"description": "unknown study or track, or nothing stored yet; `message` names the field"}}
 StudyPath = Annotated[Text, PathParam(min_length=1, max_length=64, description="study id")]
 
@@ -187,6 +188,7 @@ def params_yaml(study_id: StudyPath, store: StoreDep) -> Response:
 def rsi_csv(study_id: StudyPath, store: StoreDep, cycle: Cycle = None) -> Response:
     """The best ride's EE pose and axis values on the KUKA RSI cycle (``t[s],x_E[m],…,psi_E[rad],
     A1[deg],…,A6[deg]``), re-simulated."""
+    cycle = None if cycle is None else check_cycle(cycle, "cycle")
     row = _study(store, study_id)
     best = _best_trial(store, row)
     text = rsi_csv_text(row, best["params"], cycle)

@@ -44,5 +44,5 @@ class DashboardSettings:
             f"dashboard: the pages re-list studies every {self.poll_s:g} s to find new jobs (poll_s); "
             "progress of each job comes from its SSE stream",
             "dashboard: the RSI CSV re-simulates the best trial (deterministic) and resamples the EE pose "
-            "to the plant's RSI cycle unless ?cycle= is given",
+            "to the plant's RSI cycle unless ?cycle= (0.004 or 0.012 s, the controller's) is given",
         )
