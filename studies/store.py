@@ -75,7 +75,10 @@ QUICK_CHECK_MAX_BYTES = 256 << 20
 QUICK_CHECK_EVERY_S = 30.0
 """... at most once per this period after a clean verdict (an open health endpoint must not let a
 client make the server read the whole file on every request)."""
-SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key", "idempotency_hash"))
+RECORD_COLUMNS = tuple(c for c in study.c if c.name not in ("idempotency_key", "idempotency_hash"))
+"""The study columns every face reads: all but a retried POST's key and request hash, which only
+:meth:`Store.create_study` reads (the API and the CLI show the same record, never the key)."""
+SUMMARY_COLUMNS = tuple(c for c in RECORD_COLUMNS if c.name != "config")
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
 KIND_COLUMNS = (study.c.config["scales"].label("config_scales"),
                 study.c.config["track_csv"].label("config_track_csv"),
@@ -376,7 +379,7 @@ class Store:
 
     def get_study(self, study_id: str) -> dict[str, Any]:
         with self.engine.connect() as conn:
-            row = conn.execute(select(study).where(study.c.id == study_id)).mappings().first()
+            row = conn.execute(select(*RECORD_COLUMNS).where(study.c.id == study_id)).mappings().first()
             if row is None:
                 raise StoreError(f"unknown study {study_id!r}")
             out = dict(row)
@@ -410,7 +413,7 @@ class Store:
                      limit: int | None = None, config: bool = True) -> list[dict]:
         """Studies in creation order, paged in SQL (``offset``, ``limit``); ``config=False`` leaves out
         the stored configuration (and its track CSV), which a list or a table never needs."""
-        q = self._page(select(*study.c) if config else SUMMARY_SELECT, sweep_id, status, offset, limit)
+        q = self._page(select(*RECORD_COLUMNS) if config else SUMMARY_SELECT, sweep_id, status, offset, limit)
         with self.engine.connect() as conn:
             rows = [dict(r) for r in conn.execute(q).mappings()]
             if config:

@@ -87,6 +87,25 @@ def test_simulate_matches_the_cli_keys(client):
     assert robot["axes"]["A1"]["range_deg"] == [-185.0, 185.0] and robot["first_violation"] is None
 
 
+def test_the_api_and_the_cli_show_a_study_without_its_idempotency_key(client, settings, capsys):
+    import json
+
+    from service.cli import main
+
+    key = "lab-pc-secret-retry-key-0001"
+    sid = client.post("/api/studies", json={"mca": "ZyRo", "preset": "AT2", "budget": 20},
+                      headers={**AUTH, "Idempotency-Key": key}).json()["id"]
+    faces = [client.get("/api/studies").json()["studies"][0], client.get(f"/api/studies/{sid}").json()]
+    for argv in (["list", "--json"], ["show", sid, "--json"]):
+        capsys.readouterr()
+        assert main(["studies", *argv, "--db", settings.db_url]) == 0
+        out = json.loads(capsys.readouterr().out)
+        faces.append(out[0] if argv[0] == "list" else out["study"])
+    for face in faces:
+        assert face["id"] == sid and not [k for k in face if k.startswith("idempotency")], sorted(face)
+        assert key not in json.dumps(face)
+
+
 def test_simulate_uploaded_csv_with_series(client):
     r = client.post("/api/simulate", json={"mca": "CLG", "track_csv": CSV, "series": True}, headers=AUTH)
     assert r.status_code == 200, r.text
