@@ -424,6 +424,9 @@ def test_cell_click_opens_the_study_with_plots(live):
         page.click("text=Best ride as RSI CSV")
     assert Path(dl.value.path()).read_text().splitlines()[0] == ",".join(RSI_HEADER)
     page.screenshot(path=str(out / "study.png"), full_page=True)
+    page.set_viewport_size({"width": 800, "height": 900})  # the parameters table fits, no sideways scroll
+    wide = page.evaluate("w => [w.scrollWidth, w.clientWidth]", page.query_selector("#params"))
+    assert wide[0] <= wide[1], wide
     _close(page, errors)
 
 

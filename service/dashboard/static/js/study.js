@@ -189,6 +189,11 @@ async function renderTrack() {
   rendered.track = true;
 }
 
+/** A parameter name that may wrap after each "_" (the table fits a narrow window). */
+function breakable(name) {
+  return name.split(/(?<=_)/).flatMap((part, i) => (i ? [el("wbr"), part] : [part]));
+}
+
 async function renderParams() {
   let p;
   try {
@@ -204,7 +209,7 @@ async function renderParams() {
     "default", "meaning"].map((h) => el("th", { scope: "col" }, h)));
   const rows = p.rows.map((r) => {
     const inRange = typeof r.value === "number" && r.low !== null && r.high !== null && r.high > r.low;
-    return el("tr", { dataset: { param: r.name } }, el("th", { scope: "row" }, el("code", {}, r.name)),
+    return el("tr", { dataset: { param: r.name } }, el("th", { scope: "row" }, el("code", {}, breakable(r.name))),
       el("td", { class: "num" }, fmt(r.value, 5)), el("td", {}, r.unit), el("td", { class: "num" }, fmt(r.low)),
       el("td", { class: "num" }, fmt(r.high)),
       el("td", {}, inRange ? el("meter", { min: r.low, max: r.high, value: r.value,
@@ -214,7 +219,7 @@ async function renderParams() {
   });
   $("params").replaceChildren(el("p", { class: "hint" }, `Trial #${p.trial}. Searched: the study's range; `
     + "fixed: the schema's default tuning range, for orientation."),
-  el("table", { class: "data", id: "params-table" }, el("thead", {}, head), el("tbody", {}, rows)));
+  el("table", { class: "data params", id: "params-table" }, el("thead", {}, head), el("tbody", {}, rows)));
 }
 
 async function loadRide(s) {
