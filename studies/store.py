@@ -143,8 +143,9 @@ def _close_cursor(context) -> None:
     the garbage collector frees the exception's traceback: the connection's file, and the shared-memory
     index every connection of the process shares — read-only when it was opened while the file was —
     would stay open, and a file made writable again would keep failing writes ("readonly database")."""
-    cursor = getattr(context, "cursor", None)  # the execution context's (SQLAlchemy 2.1 leaves
-    if cursor is not None:                      # ExceptionContext.cursor unset); None for a commit
+    # the execution context's cursor (SQLAlchemy 2.1 leaves ExceptionContext.cursor unset); a commit has none
+    cursor = getattr(context, "cursor", None)
+    if cursor is not None:
         with suppress(sqlite3.Error):  # a cursor that will not close is left to its connection's close
             cursor.close()
 
