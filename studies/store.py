@@ -12,8 +12,9 @@
   ``PRAGMA quick_check``), and a write in a transaction it rolls back (a read-only or immutable
   file, a read-only PostgreSQL, fails it).
 * A SQLite error that says the file itself is damaged, unreadable or read-only (corrupt, not a
-  database, I/O error, read-only: :func:`reopens`) drops every pooled connection, so the next
-  request opens the file afresh: a file put back (or made writable again) is used at once.
+  database, I/O error, read-only: :func:`reopens`) closes the failed statement's cursor and drops
+  every pooled connection, so the next request opens the file afresh and nothing opened before
+  lingers: a file put back (or made writable again) is used at once.
 * The schema is created and upgraded by Alembic (own version table
   ``mcatune_alembic_version``) on first use.
 * A batch of trials, the optimiser checkpoint and the study's progress are
@@ -26,11 +27,12 @@ from __future__ import annotations
 
 import datetime as dt
 import os
+import sqlite3
 import time
 import urllib.parse
 import uuid
 from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -73,7 +75,10 @@ QUICK_CHECK_MAX_BYTES = 256 << 20
 QUICK_CHECK_EVERY_S = 30.0
 """... at most once per this period after a clean verdict (an open health endpoint must not let a
 client make the server read the whole file on every request)."""
-SUMMARY_COLUMNS = tuple(c for c in study.c if c.name not in ("config", "idempotency_key", "idempotency_hash"))
+RECORD_COLUMNS = tuple(c for c in study.c if c.name not in ("idempotency_key", "idempotency_hash"))
+"""The study columns every face reads: all but a retried POST's key and request hash, which only
+:meth:`Store.create_study` reads (the API and the CLI show the same record, never the key)."""
+SUMMARY_COLUMNS = tuple(c for c in RECORD_COLUMNS if c.name != "config")
 """The study columns of a list row: all but the (up to 256 KiB) configuration."""
 KIND_COLUMNS = (study.c.config["scales"].label("config_scales"),
                 study.c.config["track_csv"].label("config_track_csv"),
@@ -130,6 +135,19 @@ def reopens(err: BaseException) -> bool:
     result code is one of :data:`SQLITE_REOPEN_CODES`): the pool is then dropped and re-opened."""
     code = getattr(err, "sqlite_errorcode", None)
     return isinstance(code, int) and (code & 0xFF) in SQLITE_REOPEN_CODES
+
+
+def _close_cursor(context) -> None:
+    """Close the cursor of a failed statement (SQLAlchemy leaves a disconnect's cursor open).  An open
+    cursor keeps its statement, and a statement keeps its closed SQLite connection open (a zombie) until
+    the garbage collector frees the exception's traceback: the connection's file, and the shared-memory
+    index every connection of the process shares — read-only when it was opened while the file was —
+    would stay open, and a file made writable again would keep failing writes ("readonly database")."""
+    # the execution context's cursor (SQLAlchemy 2.1 leaves ExceptionContext.cursor unset); a commit has none
+    cursor = getattr(context, "cursor", None)
+    if cursor is not None:
+        with suppress(sqlite3.Error):  # a cursor that will not close is left to its connection's close
+            cursor.close()
 
 
 def display_url(url: str) -> str:
@@ -208,6 +226,7 @@ def make_engine(url: str, busy_timeout_s: float = SQLITE_BUSY_TIMEOUT_S) -> Engi
         @event.listens_for(engine, "handle_error")
         def _reopen_on_file_errors(ctx):  # pragma: no cover - via engine use
             if reopens(ctx.original_exception):
+                _close_cursor(ctx.execution_context)
                 ctx.is_disconnect = True  # this connection and the rest of the pool are discarded
                 ctx.invalidate_pool_on_disconnect = True
 
@@ -297,7 +316,6 @@ class Store:
                     conn.execute(update(VERSION_TABLE).values(version_num=VERSION_TABLE.c.version_num))
                     tx.rollback()
         except exc.DBAPIError as err:
-            self.engine.dispose()  # a connection opened while the file was read-only stays so: open afresh
             reason = (str(err.orig or err).strip().splitlines() or [type(err).__name__])[0]
             raise StoreUnavailable(f"reads work but writes fail: {reason}") from err
 
@@ -362,7 +380,7 @@ class Store:
 
     def get_study(self, study_id: str) -> dict[str, Any]:
         with self.engine.connect() as conn:
-            row = conn.execute(select(study).where(study.c.id == study_id)).mappings().first()
+            row = conn.execute(select(*RECORD_COLUMNS).where(study.c.id == study_id)).mappings().first()
             if row is None:
                 raise StoreError(f"unknown study {study_id!r}")
             out = dict(row)
@@ -396,7 +414,7 @@ class Store:
                      limit: int | None = None, config: bool = True) -> list[dict]:
         """Studies in creation order, paged in SQL (``offset``, ``limit``); ``config=False`` leaves out
         the stored configuration (and its track CSV), which a list or a table never needs."""
-        q = self._page(select(*study.c) if config else SUMMARY_SELECT, sweep_id, status, offset, limit)
+        q = self._page(select(*RECORD_COLUMNS) if config else SUMMARY_SELECT, sweep_id, status, offset, limit)
         with self.engine.connect() as conn:
             rows = [dict(r) for r in conn.execute(q).mappings()]
             if config:
