@@ -31,7 +31,6 @@ Both trees' workers take the tuner workers' malloc setting (``tuner.allocator``,
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import platform
@@ -48,6 +47,7 @@ import numpy as np
 from provenance import stamp
 from scipy import signal
 from threadpoolctl import threadpool_limits
+from trees import keep_freed_memory
 
 import criteria
 from mcas.algorithms.clrn import CLRNParams
@@ -104,16 +104,6 @@ def naive_clrn_filters(target, p: CLRNParams, how: str) -> tuple[np.ndarray, np.
         a = signal.lsim((hp.num[0][0], hp.den[0][0]), target.f_y, target.t)[1]
         a_lp = signal.lsim((lp.num[0][0], lp.den[0][0]), target.f_y, target.t)[1]
     return a, rate_limit(tilt_angle(a_lp), p.tilt_rate_limit, target.Ts)
-
-
-def keep_freed_memory() -> bool:
-    """This tree's ``tuner.allocator.keep_freed_memory`` (loaded by path, so it applies to an older
-    tree's worker too): the malloc setting of the tuner's evaluating processes."""
-    path = Path(__file__).resolve().parents[1] / "tuner" / "allocator.py"
-    spec = importlib.util.spec_from_file_location("mcatune_allocator", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.keep_freed_memory()
 
 
 def worker(names: list[str], repeat: int, k: float, allocator: str = "tuner") -> dict[str, dict]:
