@@ -10,6 +10,7 @@ import pytest
 
 schemathesis = pytest.importorskip("schemathesis")
 from hypothesis import HealthCheck, Phase, settings  # noqa: E402
+from schemathesis.errors import FailureGroup  # noqa: E402
 
 from service.api import ApiSettings, create_app  # noqa: E402
 
@@ -38,8 +39,14 @@ def api_schema(app):
 def test_no_server_error_for_any_input(case):
     # every check but positive_data_acceptance: the schema cannot state that a preset or a
     # parameter name must belong to the chosen MCA, so schema-valid bodies may rightly get a 422
-    case.call_and_validate(headers={"Authorization": f"Bearer {TOKEN}"},
-                           excluded_checks=[schemathesis.checks.positive_data_acceptance])
+    try:
+        case.call_and_validate(headers={"Authorization": f"Bearer {TOKEN}"},
+                               excluded_checks=[schemathesis.checks.positive_data_acceptance])
+    except FailureGroup as group:
+        # a 431 (request line and headers past max_header_bytes, documented on every operation)
+        # rejects a schema-violating request as a 422 would; the negative-data check's list lacks it
+        if not all(f.code == "ST201" and f.status_code == 431 for f in group.exceptions):
+            raise
 
 
 def test_generated_studies_were_only_queued(app):
