@@ -494,7 +494,8 @@ def test_a_stalled_postgres_leaves_other_endpoints_fast_and_answers_503_in_time(
 
 
 def test_list_pollers_share_one_store_read_and_see_this_servers_writes_at_once(db):
-    app = create_app(ApiSettings(db_url=db, token=TOKEN, list_cache_s=0.5))
+    # list_cache_s leaves room for a slow moment of the box: the 20 polls take about 0.1 s
+    app = create_app(ApiSettings(db_url=db, token=TOKEN, list_cache_s=2.0))
     other = Store(db)  # a worker's writes come from another process's store
     with TestClient(app) as c:
         first = c.post("/api/studies", json=body(), headers=AUTH).json()["id"]
@@ -503,7 +504,7 @@ def test_list_pollers_share_one_store_read_and_see_this_servers_writes_at_once(d
         other.create_study(*_study_fields(other, first))
         cached = [c.get("/api/studies").json()["total"] for _ in range(20)]
         assert cached == [1] * 20 and not seen  # 20 polls inside list_cache_s: no store read
-        time.sleep(0.6)
+        time.sleep(2.1)
         assert c.get("/api/studies").json()["total"] == 2  # after list_cache_s, the worker's change shows
         c.post("/api/studies", json=body(seed=2), headers=AUTH)
         assert c.get("/api/studies").json()["total"] == 3  # this server's own write: at once
