@@ -44,10 +44,6 @@ OUT_OF_REACH = 2
 are those of the nearest stretched/folded arm."""
 A1_HELD = 4
 """Internal ``_directions`` bit: the wrist centre is on the A1 axis, A1 is held at the previous value."""
-DIRECTIONS = ("c1", "s1", "c2", "s2", "cos_gamma", "sin_gamma", "c4", "s4", "c5", "s5", "c6", "s6",
-              "M00", "M10", "M20")
-"""What ``_directions`` returns per sample: cos/sin of θ1, θ2, γ = θ3 − β and (up to a positive factor)
-of θ4-θ6 on the σ = +1 wrist branch, and the entries of R3ᵀ·R_f the singular wrist needs."""
 
 SINGULAR_EPS = 1e-12
 """|sin θ5| below which the wrist counts as exactly singular (A4 held)."""
@@ -289,11 +285,13 @@ def _directions(geo, p0, p1, p2, R, elbow, c1_held, s1_held):
     """The per-sample half of the closed-form IK of the spherical-wrist chain: no state but the elbow.
 
     For EE position (p0, p1, p2) and K_E rotation ``R`` (9 entries, row-major) returns the directions
-    of every joint angle as a 15-tuple (:data:`DIRECTIONS`), the status bits (with :data:`A1_HELD`
-    when the wrist centre is on the A1 axis: then A1 is held at (``c1_held``, ``s1_held``)) and the
-    reach margin of the wrist centre (m, < 0 out of reach).  ``elbow`` is the sign of γ = θ3 − β of
-    the branch followed (:func:`_elbow`).  Which multiple of 2π, and which wrist branch σ, is
-    :func:`_follow`'s, so the long arithmetic of a sample does not wait for the previous sample's.
+    of every joint angle as a 15-tuple (cos/sin of θ1, θ2, γ = θ3 − β, and on the σ = +1 wrist branch
+    of θ4, θ5, θ6 up to a positive factor; then M00, M10, M20 of R3ᵀ·R_f for a singular wrist), the
+    status bits (with :data:`A1_HELD` when the wrist centre is on the A1 axis: then A1 is held at
+    (``c1_held``, ``s1_held``)) and the reach margin of the wrist centre (m, < 0 out of reach).
+    ``elbow`` is the sign of γ = θ3 − β of the branch followed (:func:`_elbow`).  Which multiple of
+    2π, and which wrist branch σ, is :func:`_follow`'s, so the long arithmetic of a sample does not
+    wait for the previous sample's.
     """
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
     status = 0
